@@ -1,0 +1,228 @@
+"""Integration of single pieces (constant controls) into group elements.
+
+A piece starts at base state (v0, omega0) and applies controls (a, rho) for a duration d.
+By the symmetry of the dynamics its effect on the fibre is a group element that depends
+only on the base state, the controls and the duration, never on where the piece starts in
+G (paper eq. 6), so every piece is integrated from the identity, all pieces at once.
+
+Stretching by c (controls / c, duration * c) is built in: with tau = t / c the base state
+is the same function of tau in [0, d] and only the fibre velocity is scaled by c.  So a
+piece is first *prepared* (everything that does not depend on c: quadrature nodes, Magnus
+coefficients), then evaluated at any stretch factors, as often as an optimiser likes.
+Each piece has a fixed number of sub-steps that does not depend on c, so the result is a
+smooth function of c (paper section 8).  Evaluation also returns d/dc as a body twist at
+the end of each piece.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .lie import SE2, SE3
+
+GAUSS_NODES = 8
+_x, _w = np.polynomial.legendre.leggauss(GAUSS_NODES)
+GL_NODES = 0.5 * (_x + 1.0)  # on [0, 1]
+GL_WEIGHTS = 0.5 * _w
+
+PLANAR_TURN_PER_STEP = 0.5  # rad of heading change per Gauss-Legendre sub-step at c = 1
+NEEDLE_TURN_PER_STEP = 0.25  # (rotation rate + speed) * duration per Magnus sub-step at c = 1
+COMPLEX_STEP = 1e-30
+
+
+def _arrays(base0, controls, durations, substeps):
+    return (np.atleast_2d(np.asarray(base0, dtype=float)),
+            np.atleast_2d(np.asarray(controls, dtype=float)),
+            np.atleast_1d(np.asarray(durations, dtype=float)),
+            np.atleast_1d(np.asarray(substeps, dtype=np.int64)))
+
+
+def _rows(offsets, indices):
+    """Sub-step rows of the pieces ``indices`` given per-piece row offsets."""
+    return np.concatenate([np.arange(offsets[i], offsets[i + 1]) for i in indices]
+                          or [np.zeros(0, np.int64)])
+
+
+class _Prepared:
+    """Common part of prepared pieces: ``count`` pieces of ``substeps`` rows each."""
+
+    def __init__(self, substeps):
+        self.substeps = substeps
+        self.count = substeps.shape[0]
+        self.offsets = np.concatenate([[0], np.cumsum(substeps)])
+        self.single = bool(np.all(substeps == 1))
+        self.owner = np.arange(self.count) if self.single else np.repeat(np.arange(self.count),
+                                                                          substeps)
+
+    def _take_rows(self, indices):
+        return indices if self.single else _rows(self.offsets, indices)
+
+    def _stretch(self, stretch):
+        if stretch is None:
+            return np.ones(self.count)
+        return np.broadcast_to(np.asarray(stretch, dtype=float), (self.count,))
+
+    def _sum(self, values):
+        """Sum row values (S, ...) per piece."""
+        if self.single:
+            return values
+        return np.stack([np.bincount(self.owner, v, minlength=self.count)
+                         for v in np.moveaxis(values, -1, 0)], -1) if values.ndim > 1 else \
+            np.bincount(self.owner, values, minlength=self.count)
+
+
+def planar_heading(v0, w0, a, rho, tau, turn_with_speed):
+    """Heading change Theta(tau) at c = 1: the integral of omega*v (car) or omega (segway)."""
+    if turn_with_speed:
+        return tau * (w0 * v0 + tau * ((w0 * a + rho * v0) / 2.0 + tau * (rho * a / 3.0)))
+    return tau * (w0 + tau * (rho / 2.0))
+
+
+def planar_substeps(base0, controls, durations, turn_with_speed):
+    """Sub-step count from the heading rate at c = 1, bounded at the piece's end points."""
+    v0, w0 = base0[..., 0], base0[..., 1]
+    v1 = v0 + controls[..., 0] * durations
+    w1 = w0 + controls[..., 1] * durations
+    wmax = np.maximum(np.abs(w0), np.abs(w1))
+    rate = wmax * np.maximum(np.abs(v0), np.abs(v1)) if turn_with_speed else wmax
+    return np.maximum(1, np.ceil(rate * durations / PLANAR_TURN_PER_STEP)).astype(np.int64)
+
+
+class PlanarPieces(_Prepared):
+    """Car (theta' = omega v) or segway (theta' = omega) pieces ready for any stretch.
+
+    x(c) = c * int_0^d cos(c Theta) v dtau, y likewise with sin, theta(c) = c Theta(d),
+    by composite Gauss-Legendre quadrature; Theta and v*weight at the nodes are cached.
+    """
+
+    def __init__(self, base0, controls, durations, substeps, turn_with_speed):
+        base0, controls, durations, substeps = _arrays(base0, controls, durations, substeps)
+        super().__init__(substeps)
+        owner = self.owner
+        index = np.arange(owner.shape[0]) - self.offsets[:-1][owner]
+        h = (durations / substeps)[owner]
+        tau = h[:, None] * (index[:, None] + GL_NODES)
+        v0, w0 = base0[owner, 0:1], base0[owner, 1:2]
+        a, rho = controls[owner, 0:1], controls[owner, 1:2]
+        self.heading = planar_heading(v0, w0, a, rho, tau, turn_with_speed)
+        self.weight = (v0 + a * tau) * (h[:, None] * GL_WEIGHTS)
+        self.total = planar_heading(base0[:, 0], base0[:, 1], controls[:, 0], controls[:, 1],
+                                    durations, turn_with_speed)
+
+    def take(self, indices) -> PlanarPieces:
+        """The prepared pieces ``indices`` only."""
+        indices = np.asarray(indices, dtype=np.int64)
+        rows = self._take_rows(indices)
+        new = object.__new__(PlanarPieces)
+        _Prepared.__init__(new, self.substeps[indices])
+        new.heading, new.weight, new.total = self.heading[rows], self.weight[rows], self.total[indices]
+        return new
+
+    def transforms(self, stretch=None, derivative=False):
+        """(SE2 batch of end transforms, body twists d/dc or None)."""
+        c = self._stretch(stretch)
+        phi = c[self.owner, None] * self.heading
+        cos, sin = np.cos(phi), np.sin(phi)
+        ix = self._sum((cos * self.weight).sum(1))
+        iy = self._sum((sin * self.weight).sum(1))
+        theta = c * self.total
+        pieces = SE2(np.stack([c * ix, c * iy, theta], -1))
+        if not derivative:
+            return pieces, None
+        dx = ix - self._sum((phi * sin * self.weight).sum(1))
+        dy = iy + self._sum((phi * cos * self.weight).sum(1))
+        ct, st = np.cos(theta), np.sin(theta)
+        return pieces, np.stack([ct * dx + st * dy, -st * dx + ct * dy, self.total], -1)
+
+
+def needle_twist(v, omega, curvature):
+    """Body twist of the needle: linear (0, 0, v), angular (curvature * v, 0, omega)."""
+    z = np.zeros_like(v)
+    return np.stack([z, z, v, curvature * v, z, omega], -1)
+
+
+def needle_substeps(base0, controls, durations, curvature):
+    """Sub-step count from the body rotation rate and the speed at c = 1."""
+    v0, w0 = base0[..., 0], base0[..., 1]
+    v1 = v0 + controls[..., 0] * durations
+    w1 = w0 + controls[..., 1] * durations
+    rate = np.maximum(np.hypot(curvature * v0, w0), np.hypot(curvature * v1, w1))
+    rate = rate + np.maximum(np.abs(v0), np.abs(v1))
+    return np.maximum(1, np.ceil(rate * durations / NEEDLE_TURN_PER_STEP)).astype(np.int64)
+
+
+def _bracket_right(x, y):
+    """Bracket for g' = g A: transposing the left-multiplication Magnus series flips it."""
+    return SE3.bracket(y, x)
+
+
+class NeedlePieces(_Prepared):
+    """Needle pieces on SE(3), by a 6th-order Magnus integrator (Blanes, Casas & Ros 2000).
+
+    The body twist is linear in time inside a piece, so one exponential per piece is not
+    exact.  Per sub-step of length h, with A = c xi, alpha1 = h A(mid), alpha2 = h^2 A':
+    C1 = [alpha1, alpha2], C2 = -[alpha1, C1] / 60, Omega = alpha1 + [-20 alpha1 + C1,
+    alpha2 + C2] / 240 (brackets for right multiplication).  Omega is a polynomial in c of
+    degree 5 whose coefficients are cached.  d/dc is taken by a complex step (exact to
+    rounding, no cancellation).
+    """
+
+    def __init__(self, base0, controls, durations, substeps, curvature):
+        base0, controls, durations, substeps = _arrays(base0, controls, durations, substeps)
+        super().__init__(substeps)
+        owner = self.owner
+        index = np.arange(owner.shape[0]) - self.offsets[:-1][owner]
+        h = (durations / substeps)[owner][:, None]
+        tau = h[:, 0] * (index + 0.5)
+        mid = needle_twist(base0[owner, 0] + controls[owner, 0] * tau,
+                           base0[owner, 1] + controls[owner, 1] * tau, curvature)
+        a1 = h * mid
+        a2 = h * h * needle_twist(controls[owner, 0], controls[owner, 1], curvature)
+        c1 = _bracket_right(a1, a2)
+        c2 = _bracket_right(a1, c1) / -60.0
+        # Omega(c) = c B1 + c^2 B2 + c^3 B3 + c^4 B4 + c^5 B5
+        self.coefficients = np.stack([a1, _bracket_right(-20.0 * a1, a2) / 240.0,
+                                      _bracket_right(c1, a2) / 240.0,
+                                      _bracket_right(-20.0 * a1, c2) / 240.0,
+                                      _bracket_right(c1, c2) / 240.0])
+        self.index = index
+
+    def take(self, indices) -> NeedlePieces:
+        """The prepared pieces ``indices`` only."""
+        indices = np.asarray(indices, dtype=np.int64)
+        rows = self._take_rows(indices)
+        new = object.__new__(NeedlePieces)
+        _Prepared.__init__(new, self.substeps[indices])
+        new.coefficients = self.coefficients[:, rows]
+        new.index = self.index[rows]
+        return new
+
+    def transforms(self, stretch=None, derivative=False):
+        """(SE3 batch of end transforms, body twists d/dc or None)."""
+        c = self._stretch(stretch)
+        if derivative:
+            c = c + 1j * COMPLEX_STEP
+        cs = c[self.owner, None]
+        b = self.coefficients
+        omega = cs * (b[0] + cs * (b[1] + cs * (b[2] + cs * (b[3] + cs * b[4]))))
+        steps = SE3.exp(omega)
+        if self.single:
+            result = steps
+        else:
+            rot = np.broadcast_to(np.eye(3, dtype=steps.rotation.dtype), (self.count, 3, 3)).copy()
+            result = SE3(rot, np.zeros((self.count, 3), dtype=rot.dtype))
+            for k in range(int(self.substeps.max())):
+                active = np.nonzero(k < self.substeps)[0]
+                moved = result[active].compose(steps[self.offsets[active] + k])
+                result.rotation[active], result.translation[active] = moved.rotation, \
+                    moved.translation
+        if not derivative:
+            return result, None
+        value = SE3(result.rotation.real, result.translation.real)
+        d_rot = result.rotation.imag / COMPLEX_STEP
+        d_trans = result.translation.imag / COMPLEX_STEP
+        rt = np.swapaxes(value.rotation, -1, -2)
+        w_hat = rt @ d_rot
+        body_w = np.stack([w_hat[:, 2, 1], w_hat[:, 0, 2], w_hat[:, 1, 0]], -1)
+        body_v = np.einsum("nij,nj->ni", rt, d_trans)
+        return value, np.concatenate([body_v, body_w], -1)
