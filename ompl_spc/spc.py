@@ -1,0 +1,397 @@
+"""Symmetry Path Correction without obstacles (paper section 4, Algorithm 1).
+
+A trajectory whose end misses a goal on the fibre is corrected by stretching dim G of its
+segments (controls / c, duration * c).  The base-space path is kept as a curve (eq. 7), so
+only the fibre end pose moves, by group operations (eq. 8).  Steps:
+
+1. candidates: the pieces, long ones cut into parts (a part keeps its piece's control);
+2. the Jacobian of the final pose in the stretch factors at c = 1, one analytic column per
+   candidate (the piece's own derivative carried to the end by the adjoint of the tail),
+   computed once;
+3. selections of dim G candidates with the smallest condition numbers, from seeded draws;
+4. a bounded Newton solve (default) or the paper's conjugate gradient on the selection;
+5. passes while the distance drops by at least 30 %, retrying the next selections.
+
+The result is verified by re-integrating the whole output before it is called a success.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.optimize import least_squares, minimize
+from scipy.spatial.transform import Rotation
+
+from .trajectory import StretchModel, Trajectory
+
+METHODS = ("newton", "cg")
+MAX_CONDITION = 1e8  # selections worse than this cannot move the end in every direction
+
+
+@dataclass(frozen=True)
+class SPCOptions:
+    """Tuning of Algorithm 1; the defaults are what the benchmarks measure."""
+
+    method: str = "newton"  # "newton" (bounded Gauss-Newton) or "cg" (paper's conjugate gradient)
+    selections: int = 200  # random draws of dim G candidates (paper: maxSelections)
+    retries: int = 6  # next-best selections tried when a pass makes no progress
+    max_passes: int = 8
+    progress: float = 0.3  # a pass must cut the distance by this fraction (section 6)
+    max_segment: float = 0.5  # candidate segments longer than this (s) are cut into parts
+    max_stretch: float = 10.0  # upper bound of a stretch factor per pass
+    time_budget: float = 2.0  # seconds
+    fallback: bool = True  # when no selection of dim G works, stretch all candidates at once
+    seed: int = 0
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+
+
+@dataclass
+class CorrectionResult:
+    """Outcome of a correction; ``trajectory`` is only a verified answer when ``success``."""
+
+    success: bool
+    trajectory: Trajectory
+    position_error: float
+    orientation_error: float
+    time_s: float
+    passes: int
+    message: str
+    stretched: list = field(default_factory=list)  # [(source piece, factor)] per stretched piece
+
+    @property
+    def final_fibre(self):
+        return self.trajectory.final_fibre
+
+    def to_json(self) -> dict:
+        from .io import trajectory_json
+
+        system = self.trajectory.system
+        return {"success": self.success, "trajectory": trajectory_json(self.trajectory),
+                "final_state": system.state_json(self.trajectory.final_fibre,
+                                                 self.trajectory.final_base),
+                "position_error": self.position_error,
+                "orientation_error": self.orientation_error, "time_s": self.time_s,
+                "passes": self.passes, "message": self.message,
+                "stretched": [{"piece": int(i), "factor": float(c)} for i, c in self.stretched]}
+
+
+# --- error coordinates ----------------------------------------------------------------
+class GoalError:
+    """Residual r(F) between a final pose F and the goal, and dr/d(body twist at F).
+
+    SE(2): (p_F - p_goal, wrap(theta_F - theta_goal)); SE(3): (p_F - p_goal,
+    rotvec(R_goal^T R_F)).  Positions in metres, angles in radians.
+    """
+
+    def __init__(self, group, goal):
+        self.dim = group.dim
+        self.goal_matrix = goal.matrix()
+        self.npos = 2 if self.dim == 3 else 3
+
+    def residual(self, final):
+        g = self.goal_matrix
+        n = self.npos
+        r = np.empty(self.dim)
+        r[:n] = final[:n, n] - g[:n, n]
+        if self.dim == 3:
+            r[2] = np.arctan2(g[0, 0] * final[1, 0] - g[1, 0] * final[0, 0],
+                              g[0, 0] * final[0, 0] + g[1, 0] * final[1, 0])
+        else:
+            r[3:] = Rotation.from_matrix(g[:3, :3].T @ final[:3, :3]).as_rotvec()
+        return r
+
+    def jacobian(self, final, body_columns):
+        n = self.npos
+        out = body_columns.copy()
+        out[:n] = final[:n, :n] @ body_columns[:n]
+        return out
+
+    def errors(self, r):
+        """(position error, orientation error) of a residual."""
+        return float(np.linalg.norm(r[:self.npos])), float(np.linalg.norm(r[self.npos:]))
+
+
+def _distance(r):
+    return float(np.linalg.norm(r))
+
+
+# --- candidates, Jacobian and selection ----------------------------------------------
+def candidate_columns(trajectory: Trajectory, error: GoalError):
+    """Jacobian columns (dim, n) of the residual in every piece's stretch factor at c = 1.
+
+    d(final)/dc_i = final * Ad(final^-1 knot_{i+1}) eta_i with eta_i the piece's own body
+    derivative (eq. 9, analytic).
+    """
+    knots = trajectory.knots
+    final = knots[-1]
+    tail_inverse = final.inverse().compose(knots[1:])  # final^-1 * knot_{i+1}
+    body = np.einsum("nij,nj->in", tail_inverse.adjoint(), trajectory.stretch_twists)
+    return error.jacobian(final.matrix(), body)
+
+
+def rank_selections(columns, candidates, dim, draws, rng):
+    """Distinct random selections of ``dim`` candidates, best condition number first."""
+    m = len(candidates)
+    if m < dim:
+        return [], []
+    picks = np.argsort(rng.random((draws, m)), axis=1)[:, :dim]
+    picks = np.unique(np.sort(picks, axis=1), axis=0)
+    mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, dim, dim)
+    with np.errstate(all="ignore"):
+        conds = np.linalg.cond(mats)
+    conds = np.where(np.isfinite(conds), conds, np.inf)
+    order = np.argsort(conds)
+    return [candidates[picks[i]] for i in order], conds[order]
+
+
+# --- solvers --------------------------------------------------------------------------
+def _step_to_bounds(c, step, low, high):
+    """Largest fraction (<= 1) of ``step`` that keeps c strictly inside (low, high)."""
+    alpha = 1.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        down = np.where(step < 0, 0.95 * (low - c) / step, np.inf)
+        up = np.where(step > 0, 0.95 * (high - c) / step, np.inf)
+    return min(alpha, float(np.min(down, initial=np.inf)), float(np.min(up, initial=np.inf)))
+
+
+def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30):
+    """Bounded Gauss-Newton on the dim G residual with a backtracking line search."""
+    c = np.ones(len(model.indices))
+    final, body = model.final_and_jacobian(c)
+    r = error.residual(final)
+    dist = _distance(r)
+    for _ in range(max_iter):
+        if dist <= stop:
+            break
+        jac = error.jacobian(final, body)
+        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
+        norm = np.max(np.abs(step))
+        if norm > 1.0:  # trust region in stretch factors
+            step /= norm
+        alpha = _step_to_bounds(c, step, low, high)
+        for _ in range(12):
+            trial = c + alpha * step
+            r_trial = error.residual(model.final(trial))
+            if _distance(r_trial) < dist:
+                break
+            alpha *= 0.5
+        else:
+            break
+        c = trial
+        final, body = model.final_and_jacobian(c)
+        r = error.residual(final)
+        dist = _distance(r)
+    return c, dist
+
+
+def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-7):
+    """The paper's conjugate gradient on f = |r|^2 / 2.
+
+    The gradient comes from recombining cached segment results: each stretched segment is
+    integrated at c_i and c_i + epsilon (two integrations per segment) and the
+    dim G + 1 end poses are assembled by group products.  Factors are clipped to bounds.
+    """
+    k = len(model.indices)
+
+    def chain(pieces):
+        out = model.gaps[0]
+        for j in range(k):
+            out = out @ pieces[j] @ model.gaps[j + 1]
+        return out
+
+    def fun(c):
+        c = np.clip(c, low, high)
+        both = np.concatenate([c, c + epsilon])[np.concatenate([model.order, model.order + k])]
+        mats = model.prepared.transforms(both)[0].matrix()  # sorted order
+        base, bumped = mats[:k], mats[k:]
+        r0 = error.residual(chain(base))
+        f0 = 0.5 * r0 @ r0
+        grad = np.empty(k)
+        for j in range(k):
+            pieces = base.copy()
+            pieces[j] = bumped[j]
+            r1 = error.residual(chain(pieces))
+            grad[j] = (0.5 * r1 @ r1 - f0) / epsilon
+        return f0, grad[np.argsort(model.order)]
+
+    res = minimize(fun, np.ones(k), jac=True, method="CG",
+                   options={"gtol": 1e-14, "maxiter": 200})
+    c = np.clip(res.x, low, high)
+    return c, _distance(error.residual(model.final(c)))
+
+
+def solve_all(trajectory, candidates, error, low, high):
+    """Fallback: bounded least squares over all candidates at once (analytic Jacobian)."""
+    model = StretchModel(trajectory, candidates)
+
+    def fun(c):
+        return error.residual(model.final(c))
+
+    def jac(c):
+        final, body = model.final_and_jacobian(c)
+        return error.jacobian(final, body)
+
+    res = least_squares(fun, np.ones(len(candidates)), jac=jac, bounds=(low, high),
+                        method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
+    return res.x, _distance(res.fun)
+
+
+# --- passes ---------------------------------------------------------------------------
+@dataclass
+class _State:
+    trajectory: Trajectory
+    factors: np.ndarray  # cumulative stretch per piece
+    residual: np.ndarray
+    passes: int = 0
+    message: str = ""
+
+
+def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng,
+                    deadline) -> _State:
+    """Algorithm 1 passes on ``trajectory`` (pieces as given); the best result, unverified."""
+    error = GoalError(trajectory.group, goal)
+    dim = trajectory.group.dim
+    state = _State(trajectory, np.ones(trajectory.n_pieces),
+                   error.residual(trajectory.final_fibre.matrix()))
+    solver = solve_newton if options.method == "newton" else solve_cg
+    stop = 1e-3 * tolerance
+    while state.passes < options.max_passes:
+        pos, ori = error.errors(state.residual)
+        if pos <= tolerance and ori <= tolerance:
+            state.message = "reached the goal"
+            break
+        if time.perf_counter() > deadline:
+            state.message = "time budget exhausted"
+            break
+        current = state.trajectory
+        dist = _distance(state.residual)
+        candidates = np.nonzero(current.durations > 1e-9)[0]
+        if len(candidates) < dim:
+            state.message = (f"only {len(candidates)} usable segments, {dim} needed to span "
+                             f"{current.group.__name__}")
+            break
+        low_all = np.maximum(current.min_stretch(), 1e-3)
+        columns = candidate_columns(current, error)
+        selections, conds = rank_selections(columns, candidates, dim, options.selections, rng)
+        usable = [s for s, k in zip(selections, conds) if k < MAX_CONDITION]
+        best = None
+        for selection in usable[:options.retries]:
+            model = StretchModel(current, selection)
+            c, new = solver(model, error, low_all[selection], options.max_stretch, stop)
+            if best is None or new < best[2]:
+                best = (selection, c, new)
+            if new <= dist * (1.0 - options.progress) or new <= stop:
+                break
+        if (options.fallback and (best is None or best[2] > dist * (1.0 - options.progress))
+                and time.perf_counter() < deadline):
+            c, new = solve_all(current, candidates, error, low_all[candidates],
+                               options.max_stretch)
+            if best is None or new < best[2]:
+                best = (candidates, c, new)
+        if best is None:
+            state.message = ("path has too few features to span the group: every selection of "
+                             f"{dim} segments is singular (straight line or single arc?)")
+            break
+        selection, c, new = best
+        if not new < dist:
+            state.message = f"no selection makes progress (distance {dist:.3g})"
+            break
+        moved = np.abs(c - 1.0) > 1e-15
+        selection, c = selection[moved], c[moved]
+        next_trajectory = current.stretched(selection, c)
+        factors = state.factors.copy()
+        factors[selection] *= c
+        state = _State(next_trajectory, factors,
+                       error.residual(next_trajectory.final_fibre.matrix()), state.passes + 1)
+        if new > dist * (1.0 - options.progress):
+            pos, ori = error.errors(state.residual)
+            if not (pos <= tolerance and ori <= tolerance):
+                state.message = f"progress below {options.progress:.0%} per pass"
+                break
+    else:
+        state.message = f"pass limit {options.max_passes} reached"
+    return state
+
+
+# --- verification and the public entry point ----------------------------------------
+def same_base_curve(original: Trajectory, output: Trajectory, tol=1e-7) -> bool:
+    """True if ``output`` traces the base-space polyline of ``original`` in order (eq. 7)."""
+    def arclength(traj):
+        knots = traj.base_knots
+        return knots, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0),
+                                                                       axis=1))])
+
+    zin, sin = arclength(original)
+    zout, sout = arclength(output)
+    if abs(sin[-1] - sout[-1]) > tol * max(1.0, sin[-1]) or np.any(np.abs(zin[0] - zout[0]) > tol):
+        return False
+
+    def at(knots, s, query):
+        return np.stack([np.interp(query, s, knots[:, k]) for k in range(2)], -1)
+
+    return bool(np.all(np.abs(at(zin, sin, sout) - zout) <= tol)
+                and np.all(np.abs(at(zout, sout, sin) - zin) <= tol))
+
+
+def verify(original: Trajectory, output: Trajectory, goal, tolerance):
+    """Re-integrate ``output`` from scratch and check goal, limits, start and base curve.
+
+    Returns (ok, position error, orientation error, reason).
+    """
+    fresh = Trajectory.create(output.system, output.start_fibre, output.start_base,
+                              output.controls, output.durations)
+    error = GoalError(fresh.group, goal)
+    pos, ori = error.errors(error.residual(fresh.final_fibre.matrix()))
+    low, high = fresh.system.limits.control_bounds()
+    if not (pos <= tolerance and ori <= tolerance):
+        return False, pos, ori, f"misses the goal (position {pos:.3g}, orientation {ori:.3g})"
+    if np.any(fresh.controls < low - 1e-9) or np.any(fresh.controls > high + 1e-9):
+        return False, pos, ori, "controls leave the limits"
+    if np.any(fresh.durations < 0):
+        return False, pos, ori, "negative duration"
+    if not same_base_curve(original, fresh):
+        return False, pos, ori, "base-space path changed"
+    return True, pos, ori, ""
+
+
+def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = SPCOptions(),
+            *, scene=None, original=None) -> CorrectionResult:
+    """Correct ``trajectory`` so that its final fibre pose reaches ``goal`` (a group element).
+
+    With a ``scene`` this is Algorithm 2 (obstacles, with ``original`` as reference path);
+    without, Algorithm 1.  Never raises for an uncorrectable path: the result says why.
+    """
+    start = time.perf_counter()
+    rng = np.random.default_rng(options.seed)
+    deadline = start + options.time_budget
+    if scene is not None:
+        from .avoidance import correct_with_obstacles
+
+        output, passes, message = correct_with_obstacles(
+            trajectory, goal, tolerance, options, rng, deadline, scene,
+            trajectory if original is None else original)
+        stretched = []
+    else:
+        refined, owner = trajectory.refined(options.max_segment)
+        state = stretch_towards(refined, goal, tolerance, options, rng, deadline)
+        output = state.trajectory.merged(owner)
+        passes, message = state.passes, state.message
+        changed = np.nonzero(state.factors != 1.0)[0]
+        stretched = [(int(owner[i]), float(state.factors[i])) for i in changed]
+    ok, pos, ori, reason = verify(trajectory, output, goal, tolerance)
+    if ok and scene is not None and not scene.trajectory_valid(output):
+        ok, reason = False, "the corrected path collides"
+    if not ok:
+        message = f"{message}; {reason}" if message else reason
+    return CorrectionResult(ok, output if ok else trajectory, pos, ori,
+                            time.perf_counter() - start, passes, message or "reached the goal",
+                            stretched)
+
+
+def with_method(options: SPCOptions, method: str) -> SPCOptions:
+    return replace(options, method=method)
