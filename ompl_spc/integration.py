@@ -181,20 +181,20 @@ class NeedlePieces(_Prepared):
         c1 = _bracket_right(a1, a2)
         c2 = _bracket_right(a1, c1) / -60.0
         # Omega(c) = c B1 + c^2 B2 + c^3 B3 + c^4 B4 + c^5 B5
-        self.coefficients = np.stack([a1, _bracket_right(-20.0 * a1, a2) / 240.0,
-                                      _bracket_right(c1, a2) / 240.0,
-                                      _bracket_right(-20.0 * a1, c2) / 240.0,
-                                      _bracket_right(c1, c2) / 240.0])
-        self.index = index
+        coefficients = np.stack([a1, _bracket_right(-20.0 * a1, a2) / 240.0,
+                                 _bracket_right(c1, a2) / 240.0,
+                                 _bracket_right(-20.0 * a1, c2) / 240.0,
+                                 _bracket_right(c1, c2) / 240.0])
+        # padded to (5, pieces, max sub-steps, 6); zero twists are identity sub-steps
+        self.coefficients = np.zeros((5, self.count, int(substeps.max(initial=1)), 6))
+        self.coefficients[:, owner, index] = coefficients
 
     def take(self, indices) -> NeedlePieces:
         """The prepared pieces ``indices`` only."""
         indices = np.asarray(indices, dtype=np.int64)
-        rows = self._take_rows(indices)
         new = object.__new__(NeedlePieces)
         _Prepared.__init__(new, self.substeps[indices])
-        new.coefficients = self.coefficients[:, rows]
-        new.index = self.index[rows]
+        new.coefficients = self.coefficients[:, indices, :int(new.substeps.max(initial=1))]
         return new
 
     def transforms(self, stretch=None, derivative=False):
@@ -202,20 +202,15 @@ class NeedlePieces(_Prepared):
         c = self._stretch(stretch)
         if derivative:
             c = c + 1j * COMPLEX_STEP
-        cs = c[self.owner, None]
+        cs = c[:, None, None]
         b = self.coefficients
         omega = cs * (b[0] + cs * (b[1] + cs * (b[2] + cs * (b[3] + cs * b[4]))))
         steps = SE3.exp(omega)
-        if self.single:
-            result = steps
-        else:
-            rot = np.broadcast_to(np.eye(3, dtype=steps.rotation.dtype), (self.count, 3, 3)).copy()
-            result = SE3(rot, np.zeros((self.count, 3), dtype=rot.dtype))
-            for k in range(int(self.substeps.max())):
-                active = np.nonzero(k < self.substeps)[0]
-                moved = result[active].compose(steps[self.offsets[active] + k])
-                result.rotation[active], result.translation[active] = moved.rotation, \
-                    moved.translation
+        rot, trans = steps.rotation[:, 0], steps.translation[:, 0]
+        for k in range(1, omega.shape[1]):
+            trans = trans + np.einsum("nij,nj->ni", rot, steps.translation[:, k])
+            rot = rot @ steps.rotation[:, k]
+        result = SE3(rot, trans)
         if not derivative:
             return result, None
         value = SE3(result.rotation.real, result.translation.real)

@@ -91,8 +91,9 @@ class SE2:
 
     def matrix(self):
         m = np.zeros(self.params.shape[:-1] + (3, 3), dtype=self.params.dtype)
-        m[..., :2, :2] = self.rotation()
-        m[..., :2, 2] = self.translation
+        c, s = np.cos(self.params[..., 2]), np.sin(self.params[..., 2])
+        m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1] = c, -s, s, c
+        m[..., 0, 2], m[..., 1, 2] = self.params[..., 0], self.params[..., 1]
         m[..., 2, 2] = 1.0
         return m
 
@@ -178,15 +179,25 @@ def _cross(a, b):
 
 
 def _hat3(w):
-    z = np.zeros_like(w[..., 0])
-    return np.stack(
-        [
-            np.stack([z, -w[..., 2], w[..., 1]], -1),
-            np.stack([w[..., 2], z, -w[..., 0]], -1),
-            np.stack([-w[..., 1], w[..., 0], z], -1),
-        ],
-        -2,
-    )
+    m = np.zeros(w.shape[:-1] + (3, 3), dtype=w.dtype)
+    m[..., 0, 1], m[..., 0, 2], m[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
+    m[..., 1, 0], m[..., 2, 0], m[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+    return m
+
+
+def so3_log(rotation):
+    """Rotation vector of a single rotation matrix (closed form, robust near pi)."""
+    rotation = np.real(rotation)
+    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
+    axis = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
+                     rotation[1, 0] - rotation[0, 1]])
+    sin = 0.5 * np.linalg.norm(axis)
+    theta = np.arctan2(sin, cos)
+    if theta < 1e-6:
+        return 0.5 * axis
+    if cos > -0.99:
+        return axis * (theta / (2.0 * sin))
+    return Rotation.from_matrix(rotation).as_rotvec()
 
 
 class SE3:

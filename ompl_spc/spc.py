@@ -22,8 +22,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
-from scipy.spatial.transform import Rotation
 
+from .lie import so3_log
 from .trajectory import StretchModel, Trajectory
 
 METHODS = ("newton", "cg")
@@ -36,7 +36,7 @@ class SPCOptions:
 
     method: str = "newton"  # "newton" (bounded Gauss-Newton) or "cg" (paper's conjugate gradient)
     selections: int = 200  # random draws of dim G candidates (paper: maxSelections)
-    retries: int = 6  # next-best selections tried when a pass makes no progress
+    retries: int = 3  # next-best selections tried when a pass makes no progress
     max_passes: int = 8
     progress: float = 0.3  # a pass must cut the distance by this fraction (section 6)
     max_segment: float = 0.5  # candidate segments longer than this (s) are cut into parts
@@ -102,18 +102,31 @@ class GoalError:
             r[2] = np.arctan2(g[0, 0] * final[1, 0] - g[1, 0] * final[0, 0],
                               g[0, 0] * final[0, 0] + g[1, 0] * final[1, 0])
         else:
-            r[3:] = Rotation.from_matrix(g[:3, :3].T @ final[:3, :3]).as_rotvec()
+            r[3:] = so3_log(g[:3, :3].T @ final[:3, :3])
         return r
 
-    def jacobian(self, final, body_columns):
+    def jacobian(self, final, body_columns, residual=None):
+        """dr/dc from body-twist columns; SE(3) rotations use the exact inverse right Jacobian."""
         n = self.npos
         out = body_columns.copy()
         out[:n] = final[:n, :n] @ body_columns[:n]
+        if self.dim == 6 and residual is not None:
+            out[3:] = so3_right_jacobian_inverse(residual[3:]) @ body_columns[3:]
         return out
 
     def errors(self, r):
         """(position error, orientation error) of a residual."""
         return float(np.linalg.norm(r[:self.npos])), float(np.linalg.norm(r[self.npos:]))
+
+
+def so3_right_jacobian_inverse(phi):
+    """J_r^-1(phi): d log(R exp(w)) / dw at w = 0 (closed form)."""
+    theta = float(np.linalg.norm(phi))
+    k = np.array([[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]])
+    if theta < 1e-6:
+        return np.eye(3) + 0.5 * k + (k @ k) / 12.0
+    coef = 1.0 / theta**2 - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
+    return np.eye(3) + 0.5 * k + coef * (k @ k)
 
 
 def _distance(r):
@@ -159,34 +172,83 @@ def _step_to_bounds(c, step, low, high):
     return min(alpha, float(np.min(down, initial=np.inf)), float(np.min(up, initial=np.inf)))
 
 
-def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30):
-    """Bounded Gauss-Newton on the dim G residual with a backtracking line search."""
-    c = np.ones(len(model.indices))
+def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30, c0=None,
+                 give_up=True):
+    """Bounded Gauss-Newton on the residual with a backtracking line search.
+
+    With dim G segments the step is Newton's; with more it is the minimum-norm step, which
+    spreads the correction over all segments.  Factors at a bound are held there.  With
+    ``give_up`` it stops once three iterations cut the distance by less than 10 %.
+    """
+    c = np.ones(len(model.indices)) if c0 is None else np.array(c0, dtype=float)
+    low = np.broadcast_to(low, c.shape)
+    high = np.broadcast_to(high, c.shape)
     final, body = model.final_and_jacobian(c)
     r = error.residual(final)
     dist = _distance(r)
+    history = [dist]
     for _ in range(max_iter):
-        if dist <= stop:
+        if dist <= stop or (give_up and len(history) > 3 and dist > 0.9 * history[-4]):
+            break  # converged, or stalled (bounds or a poor selection): let the caller move on
+        jac = error.jacobian(final, body, r)
+        free = (c > low * 1.0001) & (c < high * 0.9999)
+        step = np.zeros_like(c)
+        step[free] = np.linalg.lstsq(jac[:, free], -r, rcond=None)[0]
+        norm = np.max(np.abs(step), initial=0.0)
+        if norm == 0.0:
             break
-        jac = error.jacobian(final, body)
-        step = np.linalg.lstsq(jac, -r, rcond=None)[0]
-        norm = np.max(np.abs(step))
         if norm > 1.0:  # trust region in stretch factors
             step /= norm
         alpha = _step_to_bounds(c, step, low, high)
-        for _ in range(12):
+        blocked = alpha < 1e-3  # a factor sits at its bound: step onto it instead
+        if blocked:
+            alpha = 1.0
+        for _ in range(8):
             trial = c + alpha * step
-            r_trial = error.residual(model.final(trial))
-            if _distance(r_trial) < dist:
+            if blocked:
+                trial = np.clip(trial, low, high)
+            trial_final, trial_body = model.final_and_jacobian(trial)
+            trial_r = error.residual(trial_final)
+            if _distance(trial_r) < dist:
                 break
             alpha *= 0.5
         else:
             break
-        c = trial
-        final, body = model.final_and_jacobian(c)
-        r = error.residual(final)
+        c, final, body, r = trial, trial_final, trial_body, trial_r
         dist = _distance(r)
+        history.append(dist)
     return c, dist
+
+
+def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stage=0.5):
+    """Newton towards goals on the geodesic from the current end to the goal, warm-started.
+
+    Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
+    so each Newton solve starts close to its solution.
+    """
+    group = model.group
+    start = group.from_matrix(model.final(np.ones(len(model.indices))))
+    goal = group.from_matrix(error.goal_matrix)
+    gap = start.inverse().compose(goal).log()
+    stages = max(1, int(np.ceil(np.linalg.norm(gap) / stage)))
+    c = None
+    for k in range(1, stages + 1):
+        target = start.compose(group.exp(gap * (k / stages)))
+        c, dist = solve_newton(model, GoalError(group, target), low, high,
+                               stop if k == stages else 10 * stop, c0=c, max_iter=60,
+                               give_up=False)
+    if dist > stop:  # last resort: scipy's trust-region reflective least squares
+        res = least_squares(lambda x: error.residual(model.final(x)), c,
+                            jac=lambda x: _jacobian(model, error, x), bounds=(low, high),
+                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
+        if _distance(res.fun) < dist:
+            c, dist = res.x, _distance(res.fun)
+    return c, dist
+
+
+def _jacobian(model, error, c):
+    final, body = model.final_and_jacobian(c)
+    return error.jacobian(final, body, error.residual(final))
 
 
 def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-7):
@@ -197,6 +259,7 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
     dim G + 1 end poses are assembled by group products.  Factors are clipped to bounds.
     """
     k = len(model.indices)
+    doubled = model.prepared.take(np.concatenate([np.arange(k), np.arange(k)]))
 
     def chain(pieces):
         out = model.gaps[0]
@@ -206,8 +269,8 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
 
     def fun(c):
         c = np.clip(c, low, high)
-        both = np.concatenate([c, c + epsilon])[np.concatenate([model.order, model.order + k])]
-        mats = model.prepared.transforms(both)[0].matrix()  # sorted order
+        sorted_c = c[model.order]
+        mats = doubled.transforms(np.concatenate([sorted_c, sorted_c + epsilon]))[0].matrix()
         base, bumped = mats[:k], mats[k:]
         r0 = error.residual(chain(base))
         f0 = 0.5 * r0 @ r0
@@ -217,28 +280,14 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
             pieces[j] = bumped[j]
             r1 = error.residual(chain(pieces))
             grad[j] = (0.5 * r1 @ r1 - f0) / epsilon
-        return f0, grad[np.argsort(model.order)]
+        out = np.empty(k)
+        out[model.order] = grad
+        return f0, out
 
     res = minimize(fun, np.ones(k), jac=True, method="CG",
                    options={"gtol": 1e-14, "maxiter": 200})
     c = np.clip(res.x, low, high)
     return c, _distance(error.residual(model.final(c)))
-
-
-def solve_all(trajectory, candidates, error, low, high):
-    """Fallback: bounded least squares over all candidates at once (analytic Jacobian)."""
-    model = StretchModel(trajectory, candidates)
-
-    def fun(c):
-        return error.residual(model.final(c))
-
-    def jac(c):
-        final, body = model.final_and_jacobian(c)
-        return error.jacobian(final, body)
-
-    res = least_squares(fun, np.ones(len(candidates)), jac=jac, bounds=(low, high),
-                        method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100)
-    return res.x, _distance(res.fun)
 
 
 # --- passes ---------------------------------------------------------------------------
@@ -289,8 +338,8 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
                 break
         if (options.fallback and (best is None or best[2] > dist * (1.0 - options.progress))
                 and time.perf_counter() < deadline):
-            c, new = solve_all(current, candidates, error, low_all[candidates],
-                               options.max_stretch)
+            c, new = solve_continued(StretchModel(current, candidates), error,
+                                     low_all[candidates], options.max_stretch, stop)
             if best is None or new < best[2]:
                 best = (candidates, c, new)
         if best is None:

@@ -265,11 +265,8 @@ class StretchModel:
             if j > 0:
                 tail = self.gaps[j] @ tail
         final = self.gaps[0] @ tail
-        hat, vee = self.group.hat, self.group.vee
-        columns = np.empty((self.group.dim, k))
-        for j in range(k):
-            t = tails[j]
-            columns[:, j] = vee(np.linalg.solve(t, hat(twists[j]) @ t))
+        tails = np.stack(tails)
+        columns = self.group.vee(np.linalg.inv(tails) @ self.group.hat(twists) @ tails).T
         inverse_order = np.empty_like(self.order)
         inverse_order[self.order] = np.arange(k)
         return final, columns[:, inverse_order]

@@ -1,0 +1,65 @@
+"""Seeded random problems for tests, benchmarks and demos.
+
+A correction problem is made the way a user meets one: take a plan, perturb it by
+stretching some of its pieces, and ask to reach where the perturbed plan ends.  So every
+generated goal is reachable by stretching pieces of the given trajectory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .lie import SE2, SE3
+from .systems import System, make_system
+from .trajectory import Trajectory
+
+
+def random_start(system: System, rng, speed=1.0):
+    if system.group is SE2:
+        fibre = SE2(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)]))
+    else:
+        q = rng.normal(size=4)
+        fibre = SE3.from_quaternion(q / np.linalg.norm(q), np.zeros(3))
+    return fibre, np.array([speed, 0.0])
+
+
+def random_trajectory(system: System, rng, pieces=20, duration=(0.5, 0.5), control_scale=0.5,
+                      start=None) -> Trajectory:
+    """Random controls within limits whose base state stays within limits."""
+    fibre, base = random_start(system, rng) if start is None else start
+    low_u, high_u = system.limits.control_bounds()
+    low_z, high_z = system.limits.base_bounds()
+    margin = 0.05 * (high_z - low_z)
+    controls, durations = [], []
+    z = base.copy()
+    for _ in range(pieces):
+        d = rng.uniform(*duration)
+        for _ in range(50):
+            u = rng.uniform(control_scale * low_u, control_scale * high_u)
+            nz = z + u * d
+            if np.all(nz >= low_z + margin) and np.all(nz <= high_z - margin):
+                break
+        else:
+            u = np.zeros(2)
+            nz = z
+        controls.append(u)
+        durations.append(d)
+        z = nz
+    return Trajectory.create(system, fibre, base, np.array(controls), np.array(durations))
+
+
+def perturbed_goal(trajectory: Trajectory, rng, count=3, factors=(0.7, 1.4)):
+    """Final fibre pose after stretching ``count`` random pieces (within control limits)."""
+    count = min(count, trajectory.n_pieces)
+    indices = rng.choice(trajectory.n_pieces, size=count, replace=False)
+    low = np.maximum(trajectory.min_stretch()[indices], factors[0])
+    c = rng.uniform(low, np.maximum(low, factors[1]))
+    return trajectory.stretched(indices, c).final_fibre, indices, c
+
+
+def system_by_name(name, rng=None, curvature=None):
+    if name == "needle":
+        if curvature is None:
+            curvature = 0.5 if rng is None else float(rng.uniform(0.2, 1.0))
+        return make_system(name, {"curvature": curvature})
+    return make_system(name, {})
