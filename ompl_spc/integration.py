@@ -115,7 +115,8 @@ class PlanarPieces(_Prepared):
         rows = self._take_rows(indices)
         new = object.__new__(PlanarPieces)
         _Prepared.__init__(new, self.substeps[indices])
-        new.heading, new.weight, new.total = self.heading[rows], self.weight[rows], self.total[indices]
+        new.heading, new.weight = self.heading[rows], self.weight[rows]
+        new.total = self.total[indices]
         return new
 
     def transforms(self, stretch=None, derivative=False):

@@ -20,7 +20,11 @@ LIMIT_SLACK = 1e-9  # controls may sit this far outside their limits (rounding i
 
 
 def read_json_records(path):
-    """Problems from a JSON file, or one per line from a ``.jsonl`` file: (records, is_lines)."""
+    """Problems from a JSON file, or one per line from a ``.jsonl`` file: (records, is_lines).
+
+    In JSON Lines a line that is not JSON becomes an ``InputError`` in its place, so the
+    other lines still get their results in order.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -28,9 +32,12 @@ def read_json_records(path):
         raise InputError("", f"cannot read {path}: {err.strerror}") from None
     if path.suffix == ".jsonl":
         records = []
-        for number, line in enumerate(text.splitlines(), 1):
+        for line in text.splitlines():
             if line.strip():
-                records.append(_loads(line, f"line {number}"))
+                try:
+                    records.append(_loads(line, ""))
+                except InputError as err:
+                    records.append(err)
         return records, True
     return [_loads(text, "")], False
 

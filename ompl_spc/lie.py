@@ -40,7 +40,8 @@ def _t_minus_sin_over3(t):
     t = np.asarray(t)
     small = np.abs(t) < 1e-2
     safe = np.where(small, 1.0, t)
-    return np.where(small, 1.0 / 6.0 - t * t / 120.0 + t**4 / 5040.0, (safe - np.sin(safe)) / safe**3)
+    series = 1.0 / 6.0 - t * t / 120.0 + t**4 / 5040.0
+    return np.where(small, series, (safe - np.sin(safe)) / safe**3)
 
 
 class SE2:
@@ -322,7 +323,7 @@ class SE3:
 
     @classmethod
     def cumulative(cls, elements: SE3) -> SE3:
-        """Prefix products along axis 0 by a parallel (Hillis-Steele) scan: log2(n) batched steps."""
+        """Prefix products along axis 0 by a parallel (Hillis-Steele) scan, log2(n) steps."""
         rot = elements.rotation.copy()
         trans = elements.translation.copy()
         shift = 1

@@ -61,7 +61,7 @@ class CorrectionResult:
     time_s: float
     passes: int
     message: str
-    stretched: list = field(default_factory=list)  # [(source piece, factor)] per stretched piece
+    stretched: list = field(default_factory=list)  # [(output piece, source piece, factor)]
 
     @property
     def final_fibre(self):
@@ -77,7 +77,8 @@ class CorrectionResult:
                 "position_error": self.position_error,
                 "orientation_error": self.orientation_error, "time_s": self.time_s,
                 "passes": self.passes, "message": self.message,
-                "stretched": [{"piece": int(i), "factor": float(c)} for i, c in self.stretched]}
+                "stretched": [{"piece": int(i), "source": int(j), "factor": float(c)}
+                              for i, j, c in self.stretched]}
 
 
 # --- error coordinates ----------------------------------------------------------------
@@ -428,10 +429,10 @@ def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = 
     else:
         refined, owner = trajectory.refined(options.max_segment)
         state = stretch_towards(refined, goal, tolerance, options, rng, deadline)
-        output = state.trajectory.merged(owner)
+        output, first = state.trajectory.merged(owner)
         passes, message = state.passes, state.message
-        changed = np.nonzero(state.factors != 1.0)[0]
-        stretched = [(int(owner[i]), float(state.factors[i])) for i in changed]
+        stretched = [(k, int(owner[i]), float(state.factors[i])) for k, i in enumerate(first)
+                     if state.factors[i] != 1.0]
     ok, pos, ori, reason = verify(trajectory, output, goal, tolerance)
     if ok and scene is not None and not scene.trajectory_valid(output):
         ok, reason = False, "the corrected path collides"

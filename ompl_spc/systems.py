@@ -178,7 +178,8 @@ def _limits(spec, default: Limits, where):
         raise InputError(where, "must be an object with any of v, omega, a, rho")
     unknown = set(spec) - set(LIMIT_NAMES)
     if unknown:
-        raise InputError(f"{where}.{sorted(unknown)[0]}", "unknown limit; expected v, omega, a, rho")
+        raise InputError(f"{where}.{sorted(unknown)[0]}",
+                         "unknown limit; expected v, omega, a, rho")
     values = {}
     for name in LIMIT_NAMES:
         if name not in spec:

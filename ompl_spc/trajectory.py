@@ -141,17 +141,20 @@ class Trajectory:
         return replace(self, controls=self.controls[owner],
                        durations=(self.durations / parts)[owner], substeps=substeps), owner
 
-    def merged(self, owner) -> Trajectory:
-        """Undo ``refined`` where neighbouring parts of one source piece still share a control."""
+    def merged(self, owner):
+        """Undo ``refined`` where neighbouring parts of one source piece still share a control.
+
+        Returns the merged trajectory and, per merged piece, the index of its first part.
+        """
         owner = np.asarray(owner)
         if self.n_pieces == 0:
-            return self
+            return self, np.zeros(0, np.int64)
         same = (owner[1:] == owner[:-1]) & np.all(self.controls[1:] == self.controls[:-1], axis=1)
         group_id = np.concatenate([[0], np.cumsum(~same)])
-        first = np.concatenate([[True], ~same])
+        first = np.nonzero(np.concatenate([[True], ~same]))[0]
         return replace(self, controls=self.controls[first],
                        durations=np.bincount(group_id, self.durations),
-                       substeps=np.bincount(group_id, self.substeps).astype(np.int64))
+                       substeps=np.bincount(group_id, self.substeps).astype(np.int64)), first
 
     def slice(self, start: int, stop: int) -> Trajectory:
         """Pieces ``start:stop`` as a trajectory starting at the state before ``start``."""

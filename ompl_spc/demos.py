@@ -1,0 +1,120 @@
+"""Demos behind ``ompl-spc demo NAME``: each solves a seeded problem and saves a figure.
+
+The figures follow the paper: the initial path dashed, the corrected path solid, the
+stretched segments bold, the goal a dot.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .generate import random_trajectory, system_by_name
+from .lie import SE2, SE3
+from .spc import CorrectionResult, correct
+
+SAMPLE_STEP = 0.02
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def path_points(trajectory, step=SAMPLE_STEP):
+    """Positions along a trajectory and the piece index of each, for drawing."""
+    _, fibre, _, piece = trajectory.sample(step)
+    return trajectory.system.positions(fibre), piece
+
+
+def draw_robot(ax, pose: SE2, size=(0.4, 0.2), **style):
+    """The car as a rectangle (length along the heading) at an SE(2) pose."""
+    length, width = size
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) * [length / 2, width / 2]
+    pts = pose.act(corners)
+    ax.plot(pts[:, 0], pts[:, 1], **style)
+
+
+def draw_correction(ax, initial, result: CorrectionResult, goal_position):
+    """Initial path dashed, corrected path solid, stretched pieces bold, goal dot."""
+    pts, _ = path_points(initial)
+    ax.plot(*pts.T, "--", color="0.5", lw=1.2, label="initial path")
+    out = result.trajectory
+    pts, piece = path_points(out)
+    ax.plot(*pts.T, "-", color="C0", lw=1.2, label="corrected path")
+    bold = {i for i, _, _ in result.stretched}
+    for i in sorted(bold):
+        sel = np.nonzero(piece == i)[0]
+        sel = np.concatenate([[max(sel[0] - 1, 0)], sel])
+        ax.plot(*pts[sel].T, "-", color="C3", lw=3.5,
+                label="stretched segments" if i == min(bold) else None)
+    ax.plot(*np.asarray(goal_position)[:, None], "o", color="k", ms=7, label="goal")
+
+
+def car_correction(out: Path, seed=3):
+    """Paper Fig. 7: a car path that misses the goal, corrected by stretching 3 segments."""
+    rng = np.random.default_rng(seed)
+    system = system_by_name("car")
+    start = (SE2(np.array([0.0, 0.0, 0.0])), np.array([1.0, 0.0]))
+    trajectory = random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0), start=start)
+    end = trajectory.final_fibre
+    goal = end.compose(SE2(np.array([-0.6, 0.5, 0.25])))
+    result = correct(trajectory, goal, 1e-3)
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 6))
+    draw_correction(ax, trajectory, result, goal.translation)
+    draw_robot(ax, trajectory.start_fibre, color="k", lw=1.5)
+    draw_robot(ax, result.trajectory.final_fibre, color="C0", lw=1.5)
+    draw_robot(ax, end, color="0.5", lw=1.0, ls="--")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_title(_title("car", result))
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, out, result)
+
+
+def needle_correction(out: Path, seed=5):
+    """Paper Fig. 8: a needle path in 3-D corrected to reach the goal."""
+    rng = np.random.default_rng(seed)
+    system = system_by_name("needle", curvature=0.5)
+    start = (SE3.identity(), np.array([1.0, 0.0]))
+    trajectory = random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0), start=start)
+    goal = trajectory.final_fibre.compose(SE3.exp(np.array([0.3, -0.4, 0.2, 0.15, -0.1, 0.2])))
+    result = correct(trajectory, goal, 1e-3)
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    draw_correction(ax, trajectory, result, goal.translation)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
+    ax.set_title(_title("needle", result))
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, out, result)
+
+
+def _title(name, result):
+    status = "reached" if result.success else "FAILED"
+    return (f"{name}: {status}, error {result.position_error:.1e} m / "
+            f"{result.orientation_error:.1e} rad, {1e3 * result.time_s:.1f} ms, "
+            f"{len(result.stretched)} segments stretched")
+
+
+def _save(fig, out, result):
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    return result
+
+
+DEMOS = {
+    "car-correction": car_correction,
+    "needle-correction": needle_correction,
+}
