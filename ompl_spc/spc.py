@@ -153,8 +153,12 @@ def rank_selections(columns, candidates, dim, draws, rng):
     m = len(candidates)
     if m < dim:
         return [], []
-    picks = np.argsort(rng.random((draws, m)), axis=1)[:, :dim]
-    picks = np.unique(np.sort(picks, axis=1), axis=0)
+    if m < 4 * dim:
+        picks = np.argsort(rng.random((draws, m)), axis=1)[:, :dim]
+    else:  # cheap for long paths: draw with replacement, drop the rare repeats
+        picks = rng.integers(0, m, size=(draws, dim))
+    picks = np.sort(picks, axis=1)
+    picks = np.unique(picks[np.all(np.diff(picks, axis=1) > 0, axis=1)], axis=0)
     mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, dim, dim)
     with np.errstate(all="ignore"):
         conds = np.linalg.cond(mats)
@@ -431,8 +435,9 @@ def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = 
         state = stretch_towards(refined, goal, tolerance, options, rng, deadline)
         output, first = state.trajectory.merged(owner)
         passes, message = state.passes, state.message
-        stretched = [(k, int(owner[i]), float(state.factors[i])) for k, i in enumerate(first)
-                     if state.factors[i] != 1.0]
+        changed = np.nonzero(state.factors[first] != 1.0)[0]
+        stretched = [(int(k), int(owner[first[k]]), float(state.factors[first[k]]))
+                     for k in changed]
     ok, pos, ori, reason = verify(trajectory, output, goal, tolerance)
     if ok and scene is not None and not scene.trajectory_valid(output):
         ok, reason = False, "the corrected path collides"

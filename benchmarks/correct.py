@@ -1,0 +1,121 @@
+"""Correction benchmark: success rate and time per system, for both solvers and a baseline.
+
+The baseline is what a user would otherwise write: least-squares shooting over the stretch
+factors of all pieces (scipy's bounded trust-region least squares, finite-difference
+Jacobian), re-integrating the whole trajectory for every evaluation.  All methods run in
+this one process on the same problems; the script prints ratios against the baseline and
+the cost of correcting 10-, 100- and 1000-piece trajectories.
+
+    python benchmarks/correct.py [--problems FILE.jsonl ...] [--limit N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ompl_spc.generate import perturbed_goal, random_trajectory, system_by_name
+from ompl_spc.io import parse_correction_problem
+from ompl_spc.spc import GoalError, SPCOptions, correct, verify
+from ompl_spc.trajectory import Trajectory
+
+SHARED = Path(__file__).resolve().parents[2] / "shared" / "problems"
+
+
+def shooting_baseline(trajectory, goal, tolerance):
+    """Least squares over all stretch factors, full re-integration per evaluation."""
+    start = time.perf_counter()
+    error = GoalError(trajectory.group, goal)
+    low = np.maximum(trajectory.min_stretch(), 1e-3)
+
+    def simulate(c):
+        return Trajectory.create(trajectory.system, trajectory.start_fibre,
+                                 trajectory.start_base, trajectory.controls / c[:, None],
+                                 trajectory.durations * c)
+
+    def residual(c):
+        return error.residual(simulate(c).final_fibre.matrix())
+
+    x0 = np.clip(np.ones(trajectory.n_pieces), low * 1.0001, 10.0)
+    fit = least_squares(residual, x0, bounds=(low, 10.0), method="trf", xtol=1e-12,
+                        ftol=1e-12, gtol=1e-12, max_nfev=200)
+    ok = verify(trajectory, simulate(fit.x), goal, tolerance)[0]
+    return ok, time.perf_counter() - start
+
+
+def run_spc(method):
+    def run(problem):
+        result = correct(problem.trajectory, problem.goal_fibre, problem.tolerance,
+                         SPCOptions(method=method), scene=problem.scene,
+                         original=problem.original)
+        return result.success, result.time_s
+    return run
+
+
+def table(problems, methods):
+    stats = defaultdict(lambda: defaultdict(list))
+    for problem in problems:
+        name = problem.trajectory.system.name
+        for label, run in methods.items():
+            stats[name][label].append(run(problem))
+    rows = []
+    for name, per_method in stats.items():
+        base = per_method.get("shooting baseline")
+        base_median = np.median([t for _, t in base]) if base else None
+        for label, runs in per_method.items():
+            ok = np.mean([s for s, _ in runs])
+            times = np.array([t for _, t in runs]) * 1e3
+            ratio = f"{base_median * 1e3 / np.median(times):8.1f}x" if base else ""
+            rows.append(f"{name:8s} {label:18s} {len(runs):4d} {100 * ok:7.1f}% "
+                        f"{np.median(times):9.2f} {np.percentile(times, 90):9.2f} {ratio}")
+    print(f"{'system':8s} {'method':18s} {'n':>4s} {'success':>8s} {'median ms':>9s} "
+          f"{'p90 ms':>9s} {'speed-up vs baseline (median)':>10s}")
+    print("\n".join(rows))
+
+
+def scaling(repeat=5):
+    """Correction time against trajectory length, same perturbation size."""
+    print("\ncorrection time against trajectory length (car, 3 stretched pieces perturbed)")
+    rng = np.random.default_rng(0)
+    system = system_by_name("car")
+    medians = {}
+    for pieces in (10, 100, 1000):
+        times = []
+        for _ in range(repeat):
+            trajectory = random_trajectory(system, rng, pieces=pieces, duration=(0.5, 0.5))
+            goal, _, _ = perturbed_goal(trajectory, rng, count=3, factors=(0.8, 1.25))
+            result = correct(trajectory, goal, 1e-3)
+            times.append(result.time_s if result.success else np.nan)
+        medians[pieces] = np.nanmedian(times)
+        print(f"  {pieces:5d} pieces: median {1e3 * medians[pieces]:7.2f} ms "
+              f"({np.sum(np.isfinite(times))}/{repeat} solved)")
+    print(f"  1000-piece / 10-piece cost: {medians[1000] / medians[10]:.2f}x")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--problems", nargs="*", type=Path,
+                        default=[SHARED / "correct_free.jsonl"])
+    parser.add_argument("--limit", type=int, default=None, help="problems per file")
+    parser.add_argument("--no-baseline", action="store_true")
+    args = parser.parse_args()
+    for path in args.problems:
+        lines = path.read_text().splitlines()[:args.limit]
+        problems = [parse_correction_problem(json.loads(line)) for line in lines if line.strip()]
+        methods = {"spc newton": run_spc("newton"), "spc cg": run_spc("cg")}
+        if not args.no_baseline and all(p.scene is None for p in problems):
+            methods["shooting baseline"] = lambda p: shooting_baseline(p.trajectory,
+                                                                       p.goal_fibre, p.tolerance)
+        print(f"\n{path.name}: {len(problems)} problems")
+        table(problems, methods)
+    scaling()
+
+
+if __name__ == "__main__":
+    main()
