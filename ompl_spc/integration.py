@@ -143,12 +143,14 @@ def needle_twist(v, omega, curvature):
 
 
 def needle_substeps(base0, controls, durations, curvature):
-    """Sub-step count from the body rotation rate and the speed at c = 1."""
+    """Sub-step count from the body rotation rate, the speed and the twist's turning at c = 1."""
     v0, w0 = base0[..., 0], base0[..., 1]
     v1 = v0 + controls[..., 0] * durations
     w1 = w0 + controls[..., 1] * durations
     rate = np.maximum(np.hypot(curvature * v0, w0), np.hypot(curvature * v1, w1))
+    # speed, and how fast the twist itself turns (sqrt of its rate of change, in 1/s)
     rate = rate + np.maximum(np.abs(v0), np.abs(v1))
+    rate = rate + np.sqrt(np.abs(controls[..., 1]) + curvature * np.abs(controls[..., 0]))
     return np.maximum(1, np.ceil(rate * durations / NEEDLE_TURN_PER_STEP)).astype(np.int64)
 
 

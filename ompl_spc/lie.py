@@ -32,7 +32,8 @@ def _one_minus_cos_over2(t):
     t = np.asarray(t)
     small = np.abs(t) < _SMALL
     safe = np.where(small, 1.0, t)
-    return np.where(small, 0.5 - t * t / 24.0 + t**4 / 720.0, (1.0 - np.cos(safe)) / (safe * safe))
+    half = np.sin(0.5 * safe) / safe  # 2 sin^2(t/2) / t^2 keeps precision near the threshold
+    return np.where(small, 0.5 - t * t / 24.0 + t**4 / 720.0, 2.0 * half * half)
 
 
 def _t_minus_sin_over3(t):

@@ -220,6 +220,7 @@ def _needle_propagator(curvature):
         d = duration
         v1, w1 = v0 + a * d, w0 + rho * d
         rate = max(hypot(k * v0, w0), hypot(k * v1, w1)) + max(abs(v0), abs(v1))
+        rate += sqrt(abs(rho) + k * abs(a))  # as integration.needle_substeps
         n = max(1, ceil(rate * d / step_turn))
         h = d / n
         hh = h * h

@@ -86,32 +86,35 @@ class GoalError:
     """Residual r(F) between a final pose F and the goal, and dr/d(body twist at F).
 
     SE(2): (p_F - p_goal, wrap(theta_F - theta_goal)); SE(3): (p_F - p_goal,
-    rotvec(R_goal^T R_F)).  Positions in metres, angles in radians.
+    rotvec(R_goal^T R_F)).  Positions in metres, angles in radians.  ``position_only``
+    keeps the position rows: intermediate goals of Algorithm 2, where getting the path off
+    an obstacle is what matters, ask for fewer segments and are easier to reach.
     """
 
-    def __init__(self, group, goal):
-        self.dim = group.dim
+    def __init__(self, group, goal, position_only=False):
         self.goal_matrix = goal.matrix()
-        self.npos = 2 if self.dim == 3 else 3
+        self.npos = 2 if group.dim == 3 else 3
+        self.dim = self.npos if position_only else group.dim
+        self.rotation_rows = group.dim - self.npos if not position_only else 0
 
     def residual(self, final):
         g = self.goal_matrix
         n = self.npos
         r = np.empty(self.dim)
         r[:n] = final[:n, n] - g[:n, n]
-        if self.dim == 3:
+        if self.rotation_rows == 1:
             r[2] = np.arctan2(g[0, 0] * final[1, 0] - g[1, 0] * final[0, 0],
                               g[0, 0] * final[0, 0] + g[1, 0] * final[1, 0])
-        else:
+        elif self.rotation_rows == 3:
             r[3:] = so3_log(g[:3, :3].T @ final[:3, :3])
         return r
 
     def jacobian(self, final, body_columns, residual=None):
         """dr/dc from body-twist columns; SE(3) rotations use the exact inverse right Jacobian."""
         n = self.npos
-        out = body_columns.copy()
+        out = body_columns[:self.dim].copy()
         out[:n] = final[:n, :n] @ body_columns[:n]
-        if self.dim == 6 and residual is not None:
+        if self.rotation_rows == 3 and residual is not None:
             out[3:] = so3_right_jacobian_inverse(residual[3:]) @ body_columns[3:]
         return out
 
@@ -225,7 +228,8 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
     return c, dist
 
 
-def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stage=0.5):
+def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stage=0.5,
+                    last_resort=True):
     """Newton towards goals on the geodesic from the current end to the goal, warm-started.
 
     Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
@@ -239,13 +243,14 @@ def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stag
     c = None
     for k in range(1, stages + 1):
         target = start.compose(group.exp(gap * (k / stages)))
-        c, dist = solve_newton(model, GoalError(group, target), low, high,
+        c, dist = solve_newton(model, GoalError(group, target, error.rotation_rows == 0),
+                               low, high,
                                stop if k == stages else 10 * stop, c0=c, max_iter=60,
                                give_up=False)
-    if dist > stop:  # last resort: scipy's trust-region reflective least squares
+    if last_resort and dist > stop:  # scipy's trust-region reflective least squares
         res = least_squares(lambda x: error.residual(model.final(x)), c,
                             jac=lambda x: _jacobian(model, error, x), bounds=(low, high),
-                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
+                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60)
         if _distance(res.fun) < dist:
             c, dist = res.x, _distance(res.fun)
     return c, dist
@@ -306,10 +311,14 @@ class _State:
 
 
 def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng,
-                    deadline) -> _State:
-    """Algorithm 1 passes on ``trajectory`` (pieces as given); the best result, unverified."""
-    error = GoalError(trajectory.group, goal)
-    dim = trajectory.group.dim
+                    deadline, thorough=True, position_only=False) -> _State:
+    """Algorithm 1 passes on ``trajectory`` (pieces as given); the best result, unverified.
+
+    ``thorough`` adds scipy's least squares as the last resort; intermediate goals, which
+    need not be reached exactly (Algorithm 2), go without it.
+    """
+    error = GoalError(trajectory.group, goal, position_only)
+    dim = error.dim
     state = _State(trajectory, np.ones(trajectory.n_pieces),
                    error.residual(trajectory.final_fibre.matrix()))
     solver = solve_newton if options.method == "newton" else solve_cg
@@ -344,7 +353,8 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         if (options.fallback and (best is None or best[2] > dist * (1.0 - options.progress))
                 and time.perf_counter() < deadline):
             c, new = solve_continued(StretchModel(current, candidates), error,
-                                     low_all[candidates], options.max_stretch, stop)
+                                     low_all[candidates], options.max_stretch, stop,
+                                     last_resort=thorough)
             if best is None or new < best[2]:
                 best = (candidates, c, new)
         if best is None:

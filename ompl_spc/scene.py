@@ -1,0 +1,364 @@
+"""Obstacle scenes (SPEC section 2): state validity, clearance and first collision on a path.
+
+Collision checking uses python-fcl.  A planar scene is the z = 0 slice of 3-D shapes
+centred on z = 0: boxes are slabs ``fcl.Box(l, w, 1)`` and circles ``fcl.Sphere(r)``
+(whose z = 0 slice is the circle, and whose pairs with boxes and spheres FCL solves in
+closed form; its GJK distance between a box and an ``fcl.Cylinder`` slab was off by up to
+0.16 m).  FCL has no point primitive: a point robot is a sphere of radius 1e-9.  FCL's GJK
+distance between two boxes is wrong too (fcl issue #508: two unit cubes 3 apart give
+3.16), so the distance of a box robot to a box obstacle is the closed form (nearest corner
+of either rectangle to the other) after ``fcl.collide`` has ruled out overlap.
+
+Every query first bounds the robot and each obstacle by a circle (sphere) in NumPy, so that
+states far from all obstacles never reach FCL: planners ask about thousands of states.
+"""
+
+from __future__ import annotations
+
+import fcl
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .errors import InputError
+
+_POINT_RADIUS = 1e-9
+_CORNERS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+_BROADPHASE_FROM = 5  # obstacles; below this, fcl.collide against the nearby ones
+_POINT_ADVANCE = 0.02  # m a point robot moves between samples in first_collision
+_CONTACT_TOL = 1e-4  # s, precision of first_collision's contact time
+_GRAZE_TOL = 1e-6  # s, shortest interval first_collision bisects between valid states
+_SHAPES = {  # position dimension -> role -> allowed types
+    2: {"robot": ("point", "box"), "obstacle": ("box", "circle")},
+    3: {"robot": ("point", "sphere"), "obstacle": ("box", "sphere")},
+}
+
+
+class Scene:
+    """Bounds on the robot's position, the robot's shape and the obstacles, for one system.
+
+    ``bounds_low``/``bounds_high`` are (dim,) arrays; ``robot`` and ``obstacles`` are the
+    parsed JSON dicts with NumPy arrays and defaults filled in (box ``yaw`` in 2-D, unit
+    ``orientation`` quaternion in 3-D), for plotting code.  Queries take a batch of fibre
+    elements (any batch shape) and return arrays of that shape: an unbatched element gives a
+    0-d array.  Not thread-safe: queries move one FCL robot object.
+    """
+
+    def __init__(self, bounds_low, bounds_high, robot, obstacles):
+        self.dim = len(bounds_low)
+        self.bounds_low = np.asarray(bounds_low, dtype=float)
+        self.bounds_high = np.asarray(bounds_high, dtype=float)
+        self.robot = robot
+        self.obstacles = list(obstacles)
+        self._robot = fcl.CollisionObject(_geometry(robot, self.dim))
+        self._robot_radius = _bounding_radius(robot)
+        self._objects = [fcl.CollisionObject(_geometry(o, self.dim), _transform(o, self.dim))
+                         for o in self.obstacles]
+        self._centers = np.array([o["center"] for o in self.obstacles]).reshape(-1, self.dim)
+        self._reach = np.array([_bounding_radius(o) for o in self.obstacles]) + self._robot_radius
+        # distance the robot moves per sample in first_collision: its smallest half-size
+        self._advance = {"point": _POINT_ADVANCE, "sphere": robot.get("radius"),
+                         "box": float(np.min(robot.get("size", 0.0))) / 2}[robot["type"]]
+        self._collision_request = fcl.CollisionRequest()
+        self._distance_request = fcl.DistanceRequest()
+        self._manager = None
+        if len(self._objects) >= _BROADPHASE_FROM:
+            self._manager = fcl.DynamicAABBTreeCollisionManager()
+            self._manager.registerObjects(self._objects)
+            self._manager.setup()
+
+    # --- JSON ----------------------------------------------------------------------------
+    @classmethod
+    def from_json(cls, obj, system, where: str = "scene") -> Scene:
+        """Parse and validate a scene for ``system``; bad input raises ``InputError``."""
+        dim = 2 if system.group.dim == 3 else 3
+        if not isinstance(obj, dict):
+            raise InputError(where, "must be an object")
+        if not isinstance(obj.get("bounds"), dict):
+            raise InputError(f"{where}.bounds", "missing or not an object with low and high")
+        low = _vector(obj["bounds"], "low", dim, f"{where}.bounds")
+        high = _vector(obj["bounds"], "high", dim, f"{where}.bounds")
+        if np.any(low > high):
+            i = int(np.argmax(low > high))
+            raise InputError(f"{where}.bounds", f"low[{i}] = {low[i]} exceeds high[{i}] = "
+                             f"{high[i]}")
+        robot = _shape(obj.get("robot", {"type": "point"}), dim, "robot", system.name,
+                       f"{where}.robot")
+        obstacles = obj.get("obstacles", [])
+        if not isinstance(obstacles, list):
+            raise InputError(f"{where}.obstacles", "must be a list")
+        return cls(low, high, robot, [_shape(o, dim, "obstacle", system.name,
+                                             f"{where}.obstacles[{i}]")
+                                      for i, o in enumerate(obstacles)])
+
+    def to_json(self) -> dict:
+        return {"bounds": {"low": self.bounds_low.tolist(), "high": self.bounds_high.tolist()},
+                "robot": _plain(self.robot), "obstacles": [_plain(o) for o in self.obstacles]}
+
+    # --- states --------------------------------------------------------------------------
+    def valid(self, fibre) -> np.ndarray:
+        """True where the robot's position is inside the bounds (inclusive) and the robot
+        touches no obstacle."""
+        pos, rot, trans, shape = self._poses(fibre)
+        ok = self._inside(pos)
+        near = (self._gaps(pos) <= 0) & ok[:, None]
+        for i in np.flatnonzero(near.any(axis=1)):
+            ok[i] = not self._collides(rot[i], trans[i], near[i])
+        return ok.reshape(shape)
+
+    def clearance(self, fibre) -> np.ndarray:
+        """Distance from the robot to the nearest obstacle (inf without obstacles), -1 when
+        colliding (FCL's convention; its signed distances are wrong for tiny spheres, i.e.
+        point robots).  Bounds do not count."""
+        pos, rot, trans, shape = self._poses(fibre)
+        gaps = self._gaps(pos)
+        out = [self._nearest(rot[i], trans[i], gaps[i], np.inf) for i in range(len(pos))]
+        return np.array(out, dtype=float).reshape(shape)
+
+    # --- trajectories --------------------------------------------------------------------
+    def first_collision(self, trajectory, resolution=None):
+        """Earliest time (s) at which the state is invalid, or None if it never is.
+
+        Sampling alone can step over a grazing contact, so each interval between samples is
+        certified instead.  The margin m (clearance, or distance to the bounds, whichever
+        is smaller; m <= 0 when invalid) changes no faster than the fastest robot point,
+        V = max |v| + max |heading rate| * r per piece (heading rate omega v for the car,
+        omega for the segway; r the robot's half-diagonal; no rotation term for the needle's
+        point or sphere), so an interval of length dt with end margins m0, m1 > 0 is clear
+        when m0 + m1 > V dt.  Samples are ``resolution`` s apart (default: the robot
+        moves at most its smallest half-size, or 2 cm for a point, per sample).  Bounding-
+        circle margins certify most intervals, FCL distances the rest near obstacles;
+        intervals still open are bisected, which also locates the contact time (to 1e-4 s),
+        down to 1e-6 s between valid states.  A contact can only be missed if it
+        penetrates less than about V 1e-6 s plus FCL's distance error (~1e-5 m).
+        """
+        if trajectory.n_pieces == 0:
+            return None if self.valid(trajectory.start_fibre) else 0.0
+        speed = self._speeds(trajectory)
+        step = resolution if resolution is not None else self._advance / max(speed.max(), 1e-9)
+        times, fibre, _, piece = trajectory.sample(step)
+        speed = speed[piece[1:]]
+        margin = self._margins(fibre, exact=False)
+        open_ = ~_certified(margin[:-1], margin[1:], speed * np.diff(times))
+        need = np.zeros(len(times), dtype=bool)
+        need[:-1] |= open_
+        need[1:] |= open_
+        margin[need] = self._margins(fibre[need], exact=True)
+        if margin[0] <= 0:
+            return 0.0
+        return self._bisect(trajectory, times[:-1], margin[:-1], times[1:], margin[1:], speed)
+
+    def trajectory_valid(self, trajectory) -> bool:
+        return self.first_collision(trajectory) is None
+
+    # --- internals -----------------------------------------------------------------------
+    def _poses(self, fibre):
+        """Positions (N, dim), FCL rotations (N, 3, 3) and translations (N, 3), batch shape."""
+        if self.dim == 2:
+            params = np.real(np.asarray(fibre.params)).astype(float)
+            shape = params.shape[:-1]
+            x, y, theta = params.reshape(-1, 3).T
+            c, s, zero, one = np.cos(theta), np.sin(theta), np.zeros_like(x), np.ones_like(x)
+            rot = np.stack([c, -s, zero, s, c, zero, zero, zero, one], -1).reshape(-1, 3, 3)
+            return np.stack([x, y], -1), rot, np.stack([x, y, zero], -1), shape
+        trans = np.real(np.asarray(fibre.translation)).astype(float)
+        shape = trans.shape[:-1]
+        trans = trans.reshape(-1, 3)
+        return trans, np.real(np.asarray(fibre.rotation)).astype(float).reshape(-1, 3, 3), \
+            trans, shape
+
+    def _inside(self, pos):
+        return np.all((pos >= self.bounds_low) & (pos <= self.bounds_high), axis=1)
+
+    def _bounds_margin(self, pos):
+        return np.minimum(pos - self.bounds_low, self.bounds_high - pos).min(axis=1)
+
+    def _gaps(self, pos):
+        """Lower bounds (N, M) on the robot-obstacle distances, from bounding circles."""
+        return np.linalg.norm(pos[:, None, :] - self._centers[None], axis=-1) - self._reach
+
+    def _place(self, rot, trans):
+        self._robot.setRotation(rot)
+        self._robot.setTranslation(trans)
+
+    def _collides(self, rot, trans, candidates):
+        self._place(rot, trans)
+        if self._manager is not None:
+            data = fcl.CollisionData(request=self._collision_request)
+            self._manager.collide(self._robot, data, fcl.defaultCollisionCallback)
+            return data.result.is_collision
+        return any(fcl.collide(self._robot, self._objects[j], self._collision_request,
+                               fcl.CollisionResult()) for j in np.flatnonzero(candidates))
+
+    def _nearest(self, rot, trans, gaps, best):
+        """min(best, clearance), asking FCL only about obstacles that could be nearer."""
+        self._place(rot, trans)
+        for j in np.argsort(gaps):
+            if gaps[j] >= best:
+                break
+            best = min(best, self._distance(j, rot, trans))
+        return best
+
+    def _distance(self, j, rot, trans):
+        """Distance from the placed robot to obstacle j, -1 when they overlap."""
+        obstacle = self._objects[j]
+        if not (self.dim == 2 and self.robot["type"] == "box" == self.obstacles[j]["type"]):
+            return fcl.distance(self._robot, obstacle, self._distance_request,
+                                fcl.DistanceResult())
+        if fcl.collide(self._robot, obstacle, self._collision_request, fcl.CollisionResult()):
+            return -1.0
+        half, other = self.robot["size"] / 2, self.obstacles[j]
+        return min(_corner_distance(trans[:2], rot[:2, :2], half, other["center"],
+                                    _rot2(other["yaw"]), other["size"] / 2),
+                   _corner_distance(other["center"], _rot2(other["yaw"]), other["size"] / 2,
+                                    trans[:2], rot[:2, :2], half))
+
+    def _margins(self, fibre, exact):
+        """Margins min(clearance, distance to the bounds), > 0 iff valid; with ``exact``
+        False only lower bounds from the bounding circles."""
+        pos, rot, trans, _ = self._poses(fibre)
+        gaps = self._gaps(pos)
+        bound = self._bounds_margin(pos)
+        margin = np.minimum(bound, gaps.min(axis=1, initial=np.inf))
+        if exact:
+            for i in np.flatnonzero(bound > 0):
+                margin[i] = self._nearest(rot[i], trans[i], gaps[i], bound[i])
+        return margin
+
+    def _speeds(self, trajectory):
+        """Per piece, a bound on the speed of every point of the robot."""
+        base = np.abs(trajectory.base_knots)
+        v = np.maximum(base[:-1, 0], base[1:, 0])
+        if self.dim == 3:
+            return v
+        omega = np.maximum(base[:-1, 1], base[1:, 1])
+        turn = omega * v if trajectory.system.turn_with_speed else omega
+        return v + turn * self._robot_radius
+
+    def _bisect(self, trajectory, t0, m0, t1, m1, speed):
+        """Earliest invalid time in the intervals (t0, t1] with margins m0 > 0 and m1, or None.
+
+        All open intervals are halved together, level by level, until certified, short
+        enough, or later than an invalid time already found.
+        """
+        hit = np.inf
+        while True:
+            keep = ~_certified(m0, m1, speed * (t1 - t0)) & (t0 < hit)
+            short = t1 - t0 <= np.where(m1 <= 0, _CONTACT_TOL, _GRAZE_TOL)
+            hit = np.min(t1[keep & short & (m1 <= 0)], initial=hit)
+            t0, m0, t1, m1, speed = (a[keep & ~short] for a in (t0, m0, t1, m1, speed))
+            if not t0.size:
+                return None if hit == np.inf else float(hit)
+            tm = 0.5 * (t0 + t1)
+            mm = self._margins(_states_at(trajectory, tm), exact=True)
+            hit = np.min(tm[mm <= 0], initial=hit)
+            t0, t1 = np.concatenate([t0, tm]), np.concatenate([tm, t1])
+            m0, m1 = np.concatenate([m0, mm]), np.concatenate([mm, m1])
+            speed = np.tile(speed, 2)
+
+
+def _states_at(trajectory, times):
+    """Fibre elements at many times at once (vectorised ``Trajectory.state_at``)."""
+    durations = trajectory.durations
+    ends = np.cumsum(durations)
+    index = np.minimum(np.searchsorted(ends, times), trajectory.n_pieces - 1)
+    offset = np.clip(times - (ends[index] - durations[index]), 0.0, durations[index])
+    steps = np.ceil(trajectory.substeps[index] * offset / np.maximum(durations[index], 1e-300))
+    rel = trajectory.system.pieces(trajectory.base_knots[index], trajectory.controls[index],
+                                   offset, np.maximum(1, steps).astype(np.int64))[0]
+    return trajectory.knots[index].compose(rel)
+
+
+def _rot2(theta):
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+def _corner_distance(center, rot, half, other_center, other_rot, other_half):
+    """Distance from the corners of one rectangle to another.  The smaller of the two ways
+    round is the distance of disjoint rectangles: disjoint convex polygons are nearest at a
+    vertex of one of them."""
+    corners = center + (_CORNERS * half) @ rot.T
+    local = (corners - other_center) @ other_rot
+    return float(np.min(np.linalg.norm(np.maximum(np.abs(local) - other_half, 0), axis=1)))
+
+
+def _certified(m0, m1, travel):
+    """Intervals whose end margins prove them valid throughout (the margin is Lipschitz)."""
+    return (m0 > 0) & (m1 > 0) & (m0 + m1 > travel)
+
+
+def _geometry(shape, dim):
+    kind = shape["type"]
+    if kind == "point":
+        return fcl.Sphere(_POINT_RADIUS)
+    if kind == "box":
+        return fcl.Box(*shape["size"], 1.0) if dim == 2 else fcl.Box(*shape["size"])
+    return fcl.Sphere(shape["radius"])  # circle or sphere
+
+
+def _bounding_radius(shape):
+    kind = shape["type"]
+    if kind == "point":
+        return _POINT_RADIUS
+    return float(np.linalg.norm(shape["size"])) / 2 if kind == "box" else shape["radius"]
+
+
+def _transform(obstacle, dim):
+    if dim == 2:
+        rot = np.eye(3)
+        rot[:2, :2] = _rot2(obstacle.get("yaw", 0.0))
+        return fcl.Transform(rot, np.append(obstacle["center"], 0.0))
+    rot = (Rotation.from_quat(obstacle["orientation"], scalar_first=True).as_matrix()
+           if "orientation" in obstacle else np.eye(3))
+    return fcl.Transform(rot, obstacle["center"])
+
+
+def _shape(spec, dim, role, system_name, where):
+    """A robot or obstacle spec, validated, with arrays and defaults filled in."""
+    if not isinstance(spec, dict):
+        raise InputError(where, "must be an object")
+    allowed = _SHAPES[dim][role]
+    kind = spec.get("type")
+    if kind not in allowed:
+        raise InputError(f"{where}.type", f"must be one of {', '.join(allowed)} for the "
+                         f"{system_name}, got {kind!r}")
+    out = {"type": kind}
+    if role == "obstacle":
+        out["center"] = _vector(spec, "center", dim, where)
+    if kind == "box":
+        out["size"] = _vector(spec, "size", dim, where, positive=True)
+        if role == "obstacle" and dim == 2:
+            out["yaw"] = _number(spec.get("yaw", 0.0), f"{where}.yaw")
+        elif role == "obstacle":
+            q = (_vector(spec, "orientation", 4, where) if "orientation" in spec
+                 else np.array([1.0, 0.0, 0.0, 0.0]))
+            if not np.linalg.norm(q) > 1e-9:
+                raise InputError(f"{where}.orientation", "quaternion must be non-zero")
+            out["orientation"] = q / np.linalg.norm(q)
+    elif kind != "point":
+        if "radius" not in spec:
+            raise InputError(f"{where}.radius", "missing")
+        out["radius"] = _number(spec["radius"], f"{where}.radius", positive=True)
+    return out
+
+
+def _number(value, where, positive=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        raise InputError(where, f"must be a finite number, got {value!r}")
+    if positive and not value > 0:
+        raise InputError(where, f"must be positive, got {value!r}")
+    return float(value)
+
+
+def _vector(obj, key, length, where, positive=False):
+    if key not in obj:
+        raise InputError(f"{where}.{key}", "missing")
+    value = obj[key]
+    if not isinstance(value, (list, tuple)) or len(value) != length:
+        raise InputError(f"{where}.{key}", f"must be a list of {length} numbers, got {value!r}")
+    return np.array([_number(t, f"{where}.{key}[{i}]", positive) for i, t in enumerate(value)])
+
+
+def _plain(shape):
+    """A parsed shape as JSON (lists instead of arrays)."""
+    return {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in shape.items()}
