@@ -40,6 +40,14 @@ def _correct(record, args):
     return result.to_json(), result.success
 
 
+def _plan(record, args):
+    from .planning import plan
+    from .problem import load_problem
+
+    result, _ = plan(load_problem(record), args.planner, args.time)
+    return result, result["exact"]
+
+
 def _run_records(args, handler):
     from .io import read_json_records, write_json_records
 
@@ -100,6 +108,12 @@ def build_parser() -> argparse.ArgumentParser:
     cor.add_argument("--method", choices=("newton", "cg"), default="newton")
     cor.add_argument("--seed", type=int, default=0)
     cor.add_argument("--time-budget", type=float, default=2.0, help="seconds per problem")
+    pln = command("plan", "plan with RRT-Correct or an OMPL control planner", _plan)
+    pln.add_argument("--planner", default="rrt-correct",
+                     help="rrt-correct, rrt, kpiece, est, rrt+spc, kpiece+spc, est+spc")
+    pln.add_argument("--time", type=float, default=10.0, help="seconds per problem")
+    pln.add_argument("--seed", type=int, default=None, help="seeds OMPL's random numbers")
+
     from .demos import DEMOS
 
     demo = commands.add_parser("demo", help="run a demo and save its figure")
@@ -111,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if args.command in ("plan", "demo"):
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines go to stdout
+        if getattr(args, "seed", None) is not None:
+            ou.RNG.setSeed(args.seed)  # before any planner or sampler exists (once per process)
     if hasattr(args, "run"):
         return args.run(args)
     return _run_records(args, args.handler)

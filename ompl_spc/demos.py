@@ -6,6 +6,7 @@ stretched segments bold, the goal a dot.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -99,6 +100,79 @@ def needle_correction(out: Path, seed=5):
     return _save(fig, out, result)
 
 
+def draw_scene(ax, scene):
+    """Obstacles of a 2-D scene (boxes and circles) and its bounds."""
+    from matplotlib.patches import Circle, Polygon
+
+    for obstacle in scene.obstacles:
+        if obstacle["type"] == "circle":
+            ax.add_patch(Circle(obstacle["center"], obstacle["radius"], color="0.6"))
+        else:
+            half = np.asarray(obstacle["size"]) / 2
+            corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * half
+            pose = SE2(np.array([*obstacle["center"], obstacle.get("yaw", 0.0)]))
+            ax.add_patch(Polygon(pose.act(corners), color="0.6"))
+    low, high = scene.bounds_low, scene.bounds_high
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(low[1], high[1])
+
+
+def rrt_correct(out: Path, seed=2, time_limit=30.0):
+    """Paper Fig. 10: the bouquet of all paths RRT-Correct generated (left) and the tree
+    structure, each node joined to the node it was extended from (right)."""
+    from ompl import util as ou
+
+    from .generate import planning_problem
+    from .planning import plan
+    from .problem import load_problem
+
+    ou.RNG.setSeed(seed)
+    problem = load_problem(planning_problem(np.random.default_rng(seed)))
+    result, planner = plan(problem, "rrt-correct", time_limit)
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6.5))
+    ends = np.array([planner.system.positions(t.final_fibre) for t in planner.nodes])
+    solution = None
+    if result["trajectory"] is not None:
+        from .io import parse_trajectory
+
+        solution = parse_trajectory(result["trajectory"])
+    for ax, title in zip(axes, ("bouquet of generated paths", "tree structure")):
+        draw_scene(ax, problem.scene)
+        if title.startswith("bouquet"):
+            for path in planner.nodes[1:]:
+                pts, _ = path_points(path, 0.05)
+                ax.plot(*pts.T, "-", color="C0", lw=0.6, alpha=0.5)
+        else:
+            for child, parent in enumerate(planner.parents):
+                if parent >= 0:
+                    ax.plot(*ends[[parent, child]].T, "-", color="C0", lw=0.8)
+            ax.plot(*ends.T, ".", color="C0", ms=4)
+        if solution is not None:
+            pts, _ = path_points(solution, 0.05)
+            ax.plot(*pts.T, "-", color="C3", lw=2.2, label="accepted path")
+        ax.plot(*problem.start[0].translation, "s", color="k", ms=8, label="start")
+        ax.plot(*problem.goal[0].translation, "o", color="k", ms=8, label="goal")
+        ax.set_aspect("equal")
+        ax.set_title(title)
+    axes[0].legend(loc="upper left", fontsize=8)
+    status = "exact" if result["exact"] else "approximate"
+    fig.suptitle(f"RRT-Correct: {status} solution, goal error {result['goal_error']:.1e}, "
+                 f"{len(planner.nodes)} nodes, {result['time_s']:.1f} s")
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    message = f"{status} solution, goal error {result['goal_error']:.2e}"
+    return _DemoOutcome(result["exact"], message)
+
+
+@dataclass
+class _DemoOutcome:
+    success: bool
+    message: str
+
+
 def _title(name, result):
     status = "reached" if result.success else "FAILED"
     return (f"{name}: {status}, error {result.position_error:.1e} m / "
@@ -117,4 +191,5 @@ def _save(fig, out, result):
 DEMOS = {
     "car-correction": car_correction,
     "needle-correction": needle_correction,
+    "rrt-correct": rrt_correct,
 }

@@ -63,3 +63,26 @@ def system_by_name(name, rng=None, curvature=None):
             curvature = 0.5 if rng is None else float(rng.uniform(0.2, 1.0))
         return make_system(name, {"curvature": curvature})
     return make_system(name, {})
+
+
+def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0) -> dict:
+    """A Fig. 10-like car problem: start at rest in the centre, goal at rest near a corner,
+    ``boxes`` random boxes kept clear of both (as JSON, for ``load_problem``)."""
+    sign = rng.choice([-1.0, 1.0], size=2)
+    goal = sign * corner
+    obstacles = []
+    while len(obstacles) < boxes:
+        center = rng.uniform(-half_width + 1, half_width - 1, 2)
+        if min(np.linalg.norm(center), np.linalg.norm(center - goal)) < 2.5:
+            continue
+        obstacles.append({"type": "box", "center": center.tolist(),
+                          "size": rng.uniform(0.5, 2.0, 2).tolist(),
+                          "yaw": float(rng.uniform(-np.pi, np.pi))})
+    state = {"v": 0.0, "omega": 0.0}
+    return {"system": "car", "params": {},
+            "scene": {"bounds": {"low": [-half_width] * 2, "high": [half_width] * 2},
+                      "robot": {"type": "box", "size": [0.4, 0.2]}, "obstacles": obstacles},
+            "start": {"x": 0.0, "y": 0.0, "theta": float(rng.uniform(-np.pi, np.pi)), **state},
+            "goal": {"x": float(goal[0]), "y": float(goal[1]),
+                     "theta": float(rng.uniform(-np.pi, np.pi)), **state},
+            "tolerance": 0.01}

@@ -43,6 +43,7 @@ class SPCOptions:
     max_stretch: float = 10.0  # upper bound of a stretch factor per pass
     time_budget: float = 2.0  # seconds
     fallback: bool = True  # when no selection of dim G works, stretch all candidates at once
+    last_resort: bool = True  # then scipy's least squares (slow on long paths: planners skip it)
     seed: int = 0
 
     def __post_init__(self):
@@ -181,7 +182,7 @@ def _step_to_bounds(c, step, low, high):
 
 
 def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30, c0=None,
-                 give_up=True):
+                 give_up=True, deadline=np.inf):
     """Bounded Gauss-Newton on the residual with a backtracking line search.
 
     With dim G segments the step is Newton's; with more it is the minimum-norm step, which
@@ -198,6 +199,8 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
     for _ in range(max_iter):
         if dist <= stop or (give_up and len(history) > 3 and dist > 0.9 * history[-4]):
             break  # converged, or stalled (bounds or a poor selection): let the caller move on
+        if time.perf_counter() > deadline:
+            break
         jac = error.jacobian(final, body, r)
         free = (c > low * 1.0001) & (c < high * 0.9999)
         step = np.zeros_like(c)
@@ -229,25 +232,28 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
 
 
 def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stage=0.5,
-                    last_resort=True):
+                    last_resort=True, deadline=np.inf):
     """Newton towards goals on the geodesic from the current end to the goal, warm-started.
 
     Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
-    so each Newton solve starts close to its solution.
+    so each Newton solve starts close to its solution; it stops at a stage it cannot reach.
     """
     group = model.group
     start = group.from_matrix(model.final(np.ones(len(model.indices))))
     goal = group.from_matrix(error.goal_matrix)
     gap = start.inverse().compose(goal).log()
     stages = max(1, int(np.ceil(np.linalg.norm(gap) / stage)))
-    c = None
+    c = np.ones(len(model.indices))
     for k in range(1, stages + 1):
         target = start.compose(group.exp(gap * (k / stages)))
-        c, dist = solve_newton(model, GoalError(group, target, error.rotation_rows == 0),
-                               low, high,
-                               stop if k == stages else 10 * stop, c0=c, max_iter=60,
-                               give_up=False)
-    if last_resort and dist > stop:  # scipy's trust-region reflective least squares
+        trial, dist = solve_newton(model, GoalError(group, target, error.rotation_rows == 0),
+                                   low, high, stop if k == stages else 10 * stop, c0=c,
+                                   max_iter=60, give_up=False, deadline=deadline)
+        if dist > 0.5 * stage:
+            break  # this stage is out of reach: keep the last one reached
+        c = trial
+    dist = _distance(error.residual(model.final(c)))
+    if last_resort and dist > stop and time.perf_counter() < deadline:
         res = least_squares(lambda x: error.residual(model.final(x)), c,
                             jac=lambda x: _jacobian(model, error, x), bounds=(low, high),
                             method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60)
@@ -261,7 +267,8 @@ def _jacobian(model, error, c):
     return error.jacobian(final, body, error.residual(final))
 
 
-def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-7):
+def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-7,
+             deadline=np.inf):
     """The paper's conjugate gradient on f = |r|^2 / 2.
 
     The gradient comes from recombining cached segment results: each stretched segment is
@@ -294,7 +301,11 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
         out[model.order] = grad
         return f0, out
 
-    res = minimize(fun, np.ones(k), jac=True, method="CG",
+    def out_of_time(_):
+        if time.perf_counter() > deadline:
+            raise StopIteration
+
+    res = minimize(fun, np.ones(k), jac=True, method="CG", callback=out_of_time,
                    options={"gtol": 1e-14, "maxiter": 200})
     c = np.clip(res.x, low, high)
     return c, _distance(error.residual(model.final(c)))
@@ -345,7 +356,8 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         best = None
         for selection in usable[:options.retries]:
             model = StretchModel(current, selection)
-            c, new = solver(model, error, low_all[selection], options.max_stretch, stop)
+            c, new = solver(model, error, low_all[selection], options.max_stretch, stop,
+                            deadline=deadline)
             if best is None or new < best[2]:
                 best = (selection, c, new)
             if new <= dist * (1.0 - options.progress) or new <= stop:
@@ -354,7 +366,8 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
                 and time.perf_counter() < deadline):
             c, new = solve_continued(StretchModel(current, candidates), error,
                                      low_all[candidates], options.max_stretch, stop,
-                                     last_resort=thorough)
+                                     last_resort=thorough and options.last_resort,
+                                     deadline=deadline)
             if best is None or new < best[2]:
                 best = (candidates, c, new)
         if best is None:
