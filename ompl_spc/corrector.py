@@ -27,6 +27,9 @@ from .spc import GoalError, SPCOptions, correct, same_base_curve
 from .trajectory import Trajectory
 
 
+TRANSITION_RATE = 0.4  # of the control limits: leaves SPC room to shorten the added piece
+
+
 class SymmetryPathCorrector:
     """Corrects an ``oc.PathControl`` of any OMPL control planner to reach a goal state.
 
@@ -54,7 +57,7 @@ class SymmetryPathCorrector:
         start = time.perf_counter()
         if np.any(np.abs(trajectory.final_base - goal_base) > 0.0):
             controls, durations = transition(self.system.limits, trajectory.final_base,
-                                             goal_base)
+                                             goal_base, rate=TRANSITION_RATE)
             trajectory = Trajectory.create(
                 self.system, trajectory.start_fibre, trajectory.start_base,
                 np.concatenate([trajectory.controls, controls[None]]),

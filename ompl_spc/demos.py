@@ -173,11 +173,62 @@ class _DemoOutcome:
     message: str
 
 
+def _obstacle_demo(system_name, seed, out, draw, offset):
+    from .generate import obstacle_problem
+    from .scene import Scene
+
+    rng = np.random.default_rng(seed)
+    system = system_by_name(system_name, curvature=0.5)
+    v, u, goal, scene_json = obstacle_problem(system, rng, offset=offset)
+    scene = Scene.from_json(scene_json, system)
+    result = correct(v, goal, 1e-3, scene=scene, original=u)
+    plt = _pyplot()
+    fig = plt.figure(figsize=(7.5, 6.5))
+    ax = fig.add_subplot(projection="3d") if system_name == "needle" else fig.add_subplot()
+    draw(ax, scene)
+    for traj, style, label in ((u, "--", "original plan"), (v, ":", "projected path")):
+        pts, _ = path_points(traj)
+        ax.plot(*pts.T, style, color="0.45", lw=1.3, label=label)
+    if result.success:
+        pts, _ = path_points(result.trajectory)
+        ax.plot(*pts.T, "-", color="C0", lw=1.8, label="corrected path")
+    ax.plot(*np.reshape(system.positions(goal), (-1, 1)), "o", color="k", ms=7, label="goal")
+    ax.set_title(_title(system_name, result))
+    ax.legend(loc="best", fontsize=8)
+    return _save(fig, out, result)
+
+
+def _draw_circles(ax, scene):
+    draw_scene(ax, scene)
+    ax.set_aspect("equal")
+
+
+def _draw_spheres(ax, scene):
+    for obstacle in scene.obstacles:
+        if obstacle["type"] == "sphere":
+            u, w = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+            c, r = obstacle["center"], obstacle["radius"]
+            ax.plot_surface(c[0] + r * np.cos(u) * np.sin(w), c[1] + r * np.sin(u) * np.sin(w),
+                            c[2] + r * np.cos(w), color="0.6", alpha=0.6, linewidth=0)
+
+
+def car_obstacles(out: Path, seed=4):
+    """A car off its plan whose projected path hits an obstacle (Fig. 1 right): the
+    correction uses the free space and still reaches the goal exactly."""
+    return _obstacle_demo("car", seed, out, _draw_circles, offset=0.8)
+
+
+def needle_obstacles(out: Path, seed=2):
+    """Paper Fig. 9: a needle with an offset start; the projected path collides and misses
+    the goal, the corrected path avoids the obstacle and reaches it."""
+    return _obstacle_demo("needle", seed, out, _draw_spheres, offset=0.4)
+
+
 def _title(name, result):
     status = "reached" if result.success else "FAILED"
+    stretched = f", {len(result.stretched)} segments stretched" if result.stretched else ""
     return (f"{name}: {status}, error {result.position_error:.1e} m / "
-            f"{result.orientation_error:.1e} rad, {1e3 * result.time_s:.1f} ms, "
-            f"{len(result.stretched)} segments stretched")
+            f"{result.orientation_error:.1e} rad, {1e3 * result.time_s:.1f} ms{stretched}")
 
 
 def _save(fig, out, result):
@@ -192,4 +243,6 @@ DEMOS = {
     "car-correction": car_correction,
     "needle-correction": needle_correction,
     "rrt-correct": rrt_correct,
+    "car-obstacles": car_obstacles,
+    "needle-obstacles": needle_obstacles,
 }

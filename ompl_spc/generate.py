@@ -86,3 +86,40 @@ def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0) -> dict:
             "goal": {"x": float(goal[0]), "y": float(goal[1]),
                      "theta": float(rng.uniform(-np.pi, np.pi)), **state},
             "tolerance": 0.01}
+
+
+def obstacle_problem(system: System, rng, pieces=20, duration=0.5, offset=0.3, when=0.6):
+    """A plan u to a goal, the robot off by ``offset`` at the start, and an obstacle that
+    blocks the projected path v (u's controls from the robot's state) but not u.
+
+    Returns (v, u, goal, scene JSON); the obstacle sits on v at ``when`` of its duration.
+    """
+    from .scene import Scene
+
+    u = random_trajectory(system, rng, pieces=pieces, duration=(duration, duration),
+                          control_scale=0.4)
+    planar = system.group is SE2
+    if planar:
+        shift = SE2(np.array([*rng.normal(size=2) * offset / np.sqrt(2), rng.normal() * 0.05]))
+    else:
+        shift = SE3.exp(np.concatenate([rng.normal(size=3) * offset / np.sqrt(3),
+                                        rng.normal(size=3) * 0.03]))
+    v = u.with_start(u.start_fibre.compose(shift))
+    t = when * u.duration
+    on_v = np.reshape(system.positions(v.state_at(t)[0]), -1)
+    on_u = np.reshape(system.positions(u.state_at(t)[0]), -1)
+    gap = np.linalg.norm(on_v - on_u)
+    radius = 0.45 * gap
+    if planar:
+        obstacle = {"type": "circle", "center": on_v.tolist(), "radius": radius}
+        robot = {"type": "point"}
+    else:
+        obstacle = {"type": "sphere", "center": on_v.tolist(), "radius": radius}
+        robot = {"type": "point"}
+    positions = np.concatenate([system.positions(u.sample(0.1)[1]),
+                                system.positions(v.sample(0.1)[1])])
+    scene = {"bounds": {"low": (positions.min(0) - 3).tolist(),
+                        "high": (positions.max(0) + 3).tolist()},
+             "robot": robot, "obstacles": [obstacle]}
+    assert Scene.from_json(scene, system).trajectory_valid(u)
+    return v, u, u.final_fibre, scene

@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import least_squares, minimize
 
 from .lie import so3_log
-from .trajectory import StretchModel, Trajectory
+from .trajectory import StretchModel, Trajectory, suffix_products
 
 METHODS = ("newton", "cg")
 MAX_CONDITION = 1e8  # selections worse than this cannot move the end in every direction
@@ -279,10 +279,7 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
     doubled = model.prepared.take(np.concatenate([np.arange(k), np.arange(k)]))
 
     def chain(pieces):
-        out = model.gaps[0]
-        for j in range(k):
-            out = out @ pieces[j] @ model.gaps[j + 1]
-        return out
+        return model.gaps[0] @ suffix_products(pieces @ model.later_gaps)[0]
 
     def fun(c):
         c = np.clip(c, low, high)
@@ -309,6 +306,13 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
                    options={"gtol": 1e-14, "maxiter": 200})
     c = np.clip(res.x, low, high)
     return c, _distance(error.residual(model.final(c)))
+
+
+def segment_length(trajectory: Trajectory, options: SPCOptions) -> float:
+    """Longest candidate segment: ``max_segment``, shorter on short paths so that there are
+    at least ``4 dim G`` candidates to select from."""
+    length = trajectory.duration / (4 * trajectory.group.dim)
+    return min(options.max_segment, length) if length > 0 else options.max_segment
 
 
 # --- passes ---------------------------------------------------------------------------
@@ -454,7 +458,7 @@ def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = 
             trajectory if original is None else original)
         stretched = []
     else:
-        refined, owner = trajectory.refined(options.max_segment)
+        refined, owner = trajectory.refined(segment_length(trajectory, options))
         state = stretch_towards(refined, goal, tolerance, options, rng, deadline)
         output, first = state.trajectory.merged(owner)
         passes, message = state.passes, state.message

@@ -222,6 +222,17 @@ def _stack(group, items):
     return group(np.concatenate(rot), np.concatenate(trans))
 
 
+def suffix_products(mats):
+    """``out[j] = mats[j] @ mats[j+1] @ ... @ mats[-1]`` by a doubling scan (log2 n steps)."""
+    out = mats.copy()
+    n = out.shape[0]
+    shift = 1
+    while shift < n:
+        out[:-shift] = out[:-shift] @ out[shift:]
+        shift *= 2
+    return out
+
+
 class StretchModel:
     """Final fibre pose of a trajectory as a function of stretch factors of chosen pieces.
 
@@ -241,6 +252,7 @@ class StretchModel:
         at, inverse = trajectory.knot_matrices
         ends = np.append(idx[1:], trajectory.n_pieces)
         self.gaps = [at[idx[0]], *(inverse[idx + 1] @ at[ends])]
+        self.later_gaps = np.stack(self.gaps[1:])
         self.prepared = trajectory.prepared.take(idx)
 
     def _pieces(self, factors, derivative):
@@ -251,25 +263,17 @@ class StretchModel:
     def final(self, factors):
         """Final pose as a homogeneous matrix."""
         pieces, _ = self._pieces(factors, False)
-        out = self.gaps[0]
-        for j in range(pieces.shape[0]):
-            out = out @ pieces[j] @ self.gaps[j + 1]
-        return out
+        return self.gaps[0] @ suffix_products(pieces @ self.later_gaps)[0]
 
     def final_and_jacobian(self, factors):
         """Final pose (matrix) and d(final)/dc as body twists at the final pose, (dim, k)."""
         pieces, twists = self._pieces(factors, True)
-        k = pieces.shape[0]
-        tails = [None] * k
-        tail = self.gaps[k]
-        for j in range(k - 1, -1, -1):
-            tails[j] = tail
-            tail = pieces[j] @ tail
-            if j > 0:
-                tail = self.gaps[j] @ tail
-        final = self.gaps[0] @ tail
-        tails = np.stack(tails)
+        after = suffix_products(pieces @ self.later_gaps)  # s_j G_j ... s_k G_k
+        final = self.gaps[0] @ after[0]
+        # the tail after s_j is G_j s_{j+1} G_{j+1} ... s_k G_k
+        tails = self.later_gaps.copy()
+        tails[:-1] = self.later_gaps[:-1] @ after[1:]
         columns = self.group.vee(np.linalg.inv(tails) @ self.group.hat(twists) @ tails).T
         inverse_order = np.empty_like(self.order)
-        inverse_order[self.order] = np.arange(k)
+        inverse_order[self.order] = np.arange(len(self.order))
         return final, columns[:, inverse_order]

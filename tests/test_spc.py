@@ -109,11 +109,19 @@ def test_straight_line_fails_with_reason():
 
 def test_too_few_segments_fails_with_reason():
     system = system_by_name("car")
-    trajectory = Trajectory.create(system, SE2(np.zeros(3)), [1.0, 0.0], [[0.2, 0.3]], [0.4])
-    result = correct(trajectory, SE2(np.array([0.5, 0.1, 0.2])), 1e-3,
-                     SPCOptions(max_segment=10.0))
+    trajectory = Trajectory.create(system, SE2(np.zeros(3)), [1.0, 0.0], [[0.2, 0.3], [0.1, 0]],
+                                   [0.0, 0.0])
+    result = correct(trajectory, SE2(np.array([0.5, 0.1, 0.2])), 1e-3)
     assert not result.success
     assert "segments" in result.message
+
+
+def test_single_arc_fails_with_reason():
+    system = system_by_name("segway")
+    trajectory = Trajectory.create(system, SE2(np.zeros(3)), [1.0, 0.5], [[0.0, 0.0]], [2.0])
+    result = correct(trajectory, trajectory.final_fibre.compose(SE2(np.array([0.2, 0.3, 0.1]))),
+                     1e-3)
+    assert not result.success and result.message
 
 
 def test_already_at_goal_is_success_without_passes():

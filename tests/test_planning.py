@@ -1,0 +1,135 @@
+"""RRT-Correct, the SPC post-processor and ``ompl-spc plan`` on small car problems."""
+
+import json
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from ompl import control as oc
+from ompl import tools as ot
+from ompl import util as ou
+
+import ompl_spc
+from ompl_spc.ompl_adapters import path_to_trajectory
+from ompl_spc.planning import goal_errors
+
+ou.setLogLevel(ou.LogLevel.LOG_WARN)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def seeded():
+    ou.RNG.setSeed(7)  # OMPL accepts one seed per process
+
+
+def small_problem(goal=(4.0, 2.5, 0.8), obstacles=None):
+    return {"system": "car", "params": {},
+            "scene": {"bounds": {"low": [-6, -6], "high": [6, 6]},
+                      "robot": {"type": "box", "size": [0.4, 0.2]},
+                      "obstacles": obstacles if obstacles is not None else [
+                          {"type": "box", "center": [2.0, -2.5], "size": [1.0, 1.0]},
+                          {"type": "circle", "center": [-3.0, 3.0], "radius": 0.7}]},
+            "start": {"x": 0, "y": 0, "theta": 0.3, "v": 0, "omega": 0},
+            "goal": {"x": goal[0], "y": goal[1], "theta": goal[2], "v": 0, "omega": 0},
+            "tolerance": 0.01}
+
+
+def check_exact(problem, trajectory):
+    """Independent of the planner: re-integrated end within tolerance, no collision."""
+    assert max(goal_errors(problem, trajectory)) <= problem.tolerance
+    assert problem.scene.trajectory_valid(trajectory)
+
+
+def test_rrt_correct_reaches_the_goal_exactly_in_simple_setup():
+    problem = ompl_spc.load_problem(small_problem())
+    ss = problem.simple_setup()
+    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation(), goal_bias=0.3)
+    ss.setPlanner(planner)
+    assert ss.solve(30.0)
+    assert ss.haveExactSolutionPath()
+    trajectory = path_to_trajectory(problem.system, ss.getSolutionPath())
+    check_exact(problem, trajectory)
+    assert len(planner.nodes) == len(planner.parents) >= 2
+    assert planner.iterations >= 1 and planner.corrections >= 1
+
+
+def test_rrt_correct_stops_soon_after_the_termination_condition():
+    problem = ompl_spc.load_problem(small_problem(goal=(5.0, -5.0, 2.0)))
+    ss = problem.simple_setup()
+    ss.setPlanner(ompl_spc.RRTCorrect(ss.getSpaceInformation(), goal_bias=0.0))
+    ss.setup()
+    start = time.perf_counter()
+    ss.solve(1.0)
+    assert time.perf_counter() - start < 1.5
+
+
+def test_corrector_closes_the_gap_of_ompl_rrt():
+    problem = ompl_spc.load_problem(small_problem(goal=(3.0, 1.5, 0.5)))
+    ss = problem.simple_setup()
+    si = ss.getSpaceInformation()
+    ss.setGoalState(problem.goal_state(), 1.0)  # a coarse goal, as RRT users set it
+    ss.setPlanner(oc.RRT(si))
+    assert ss.solve(20.0)
+    before = path_to_trajectory(problem.system, ss.getSolutionPath())
+    corrector = ompl_spc.SymmetryPathCorrector(si, tolerance=0.01)
+    fixed = corrector.correct(ss.getSolutionPath(), problem.goal_state())
+    after = path_to_trajectory(problem.system, fixed)
+    check_exact(problem, after)
+    assert max(goal_errors(problem, before)) > 0.01
+
+
+def test_corrector_raises_with_a_reason():
+    problem = ompl_spc.load_problem(small_problem(obstacles=[]))
+    ss = problem.simple_setup()
+    si = ss.getSpaceInformation()
+    straight = ompl_spc.Trajectory.create(problem.system, problem.start[0], [0.0, 0.0],
+                                          [[0.5, 0.0], [-0.5, 0.0]], [1.0, 1.0])
+    from ompl_spc.ompl_adapters import trajectory_to_path
+
+    path = trajectory_to_path(si, straight)  # a straight line cannot turn to the goal
+    with pytest.raises(ompl_spc.CorrectionFailed) as failure:
+        ompl_spc.SymmetryPathCorrector(si).correct(path, problem.goal_state())
+    assert failure.value.reason
+
+
+def test_planners_run_in_ompl_benchmark(tmp_path):
+    problem = ompl_spc.load_problem(small_problem(goal=(3.0, 1.5, 0.5)))
+    ss = problem.simple_setup()
+    benchmark = ot.Benchmark(ss, "small")
+    benchmark.addPlanner(ompl_spc.RRTCorrect(ss.getSpaceInformation()))
+    benchmark.addPlanner(ompl_spc.PlannerThenSPC(ss.getSpaceInformation(), oc.RRT))
+    request = ot.Request(2.0, 1000.0, 1)
+    request.displayProgress = False
+    benchmark.benchmark(request)
+    log = tmp_path / "small.log"
+    benchmark.saveResultsToFile(str(log))
+    text = log.read_text()
+    assert "RRTCorrect" in text and "RRT+SPC" in text
+    del benchmark
+
+
+def run_plan(tmp_path, *args):
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(small_problem(goal=(3.0, 1.5, 0.5))))
+    proc = subprocess.run([sys.executable, "-m", "ompl_spc.cli", "plan", str(path), *args],
+                          capture_output=True, text=True)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_plan_command_is_deterministic_for_a_seed(tmp_path):
+    runs = [run_plan(tmp_path, "--planner", "rrt-correct", "--time", "20", "--seed", "3")
+            for _ in range(2)]
+    (code, out, err), (_, out2, _) = runs
+    assert code == 0, err
+    first, second = json.loads(out), json.loads(out2)
+    assert first["exact"] and first["goal_error"] <= 0.01
+    for key in ("solved", "exact", "trajectory", "final_state", "goal_error", "time_s"):
+        assert key in first
+    assert first["trajectory"] == second["trajectory"]
+
+
+def test_plan_command_rejects_unusable_planner(tmp_path):
+    code, _, err = run_plan(tmp_path, "--planner", "sst")
+    assert code == 2 and "--planner" in err and "SST" in err
+    assert np.isfinite(1.0)
