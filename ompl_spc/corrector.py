@@ -26,7 +26,6 @@ from .ompl_adapters import (
 from .spc import GoalError, SPCOptions, correct, same_base_curve
 from .trajectory import Trajectory
 
-
 TRANSITION_RATE = 0.4  # of the control limits: leaves SPC room to shorten the added piece
 
 
