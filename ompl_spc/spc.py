@@ -231,12 +231,14 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
     return c, dist
 
 
-def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stage=0.5,
-                    last_resort=True, deadline=np.inf):
+def solve_continued(model: StretchModel, error: GoalError, low, high, stop, rng, stage=0.5,
+                    restarts=4, last_resort=True, deadline=np.inf):
     """Newton towards goals on the geodesic from the current end to the goal, warm-started.
 
     Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
     so each Newton solve starts close to its solution; it stops at a stage it cannot reach.
+    Then, while the goal is not reached, Newton from ``restarts`` random factors in
+    [max(low, 0.5), 2] (seeded), and last scipy's least squares.
     """
     group = model.group
     start = group.from_matrix(model.final(np.ones(len(model.indices))))
@@ -253,6 +255,14 @@ def solve_continued(model: StretchModel, error: GoalError, low, high, stop, stag
             break  # this stage is out of reach: keep the last one reached
         c = trial
     dist = _distance(error.residual(model.final(c)))
+    for _ in range(restarts):
+        if dist <= stop or time.perf_counter() > deadline:
+            break
+        start_c = rng.uniform(np.maximum(low, 0.5), np.maximum(np.maximum(low, 0.5), 2.0))
+        trial, trial_dist = solve_newton(model, error, low, high, stop, max_iter=60, c0=start_c,
+                                         give_up=False, deadline=deadline)
+        if trial_dist < dist:
+            c, dist = trial, trial_dist
     if last_resort and dist > stop and time.perf_counter() < deadline:
         res = least_squares(lambda x: error.residual(model.final(x)), c,
                             jac=lambda x: _jacobian(model, error, x), bounds=(low, high),
@@ -369,7 +379,7 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         if (options.fallback and (best is None or best[2] > dist * (1.0 - options.progress))
                 and time.perf_counter() < deadline):
             c, new = solve_continued(StretchModel(current, candidates), error,
-                                     low_all[candidates], options.max_stretch, stop,
+                                     low_all[candidates], options.max_stretch, stop, rng,
                                      last_resort=thorough and options.last_resort,
                                      deadline=deadline)
             if best is None or new < best[2]:
