@@ -51,6 +51,30 @@ class SPCOptions:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
 
 
+class Budget:
+    """The work a correction may do: Newton iterations, which make runs repeatable (RRT-Correct
+    is deterministic for a seed), and a wall-clock deadline as the safety net."""
+
+    def __init__(self, seconds=np.inf, iterations=None):
+        self.deadline = time.perf_counter() + seconds
+        self.iterations = iterations
+        self.used = 0
+
+    def spend(self):
+        self.used += 1
+
+    def exhausted(self) -> bool:
+        return ((self.iterations is not None and self.used >= self.iterations)
+                or time.perf_counter() > self.deadline)
+
+
+def _as_budget(budget):
+    """A ``Budget``, or a deadline on ``time.perf_counter()``."""
+    if isinstance(budget, Budget):
+        return budget
+    return Budget(budget - time.perf_counter())
+
+
 @dataclass
 class CorrectionResult:
     """Outcome of a correction; ``trajectory`` is only a verified answer when ``success``."""
@@ -182,7 +206,7 @@ def _step_to_bounds(c, step, low, high):
 
 
 def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30, c0=None,
-                 give_up=True, deadline=np.inf):
+                 give_up=True, budget=None):
     """Bounded Gauss-Newton on the residual with a backtracking line search.
 
     With dim G segments the step is Newton's; with more it is the minimum-norm step, which
@@ -199,8 +223,10 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
     for _ in range(max_iter):
         if dist <= stop or (give_up and len(history) > 3 and dist > 0.9 * history[-4]):
             break  # converged, or stalled (bounds or a poor selection): let the caller move on
-        if time.perf_counter() > deadline:
-            break
+        if budget is not None:
+            if budget.exhausted():
+                break
+            budget.spend()
         jac = error.jacobian(final, body, r)
         free = (c > low * 1.0001) & (c < high * 0.9999)
         step = np.zeros_like(c)
@@ -232,7 +258,7 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
 
 
 def solve_continued(model: StretchModel, error: GoalError, low, high, stop, rng, stage=0.5,
-                    restarts=4, last_resort=True, deadline=np.inf):
+                    restarts=4, last_resort=True, budget=None):
     """Newton towards goals on the geodesic from the current end to the goal, warm-started.
 
     Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
@@ -250,20 +276,20 @@ def solve_continued(model: StretchModel, error: GoalError, low, high, stop, rng,
         target = start.compose(group.exp(gap * (k / stages)))
         trial, dist = solve_newton(model, GoalError(group, target, error.rotation_rows == 0),
                                    low, high, stop if k == stages else 10 * stop, c0=c,
-                                   max_iter=60, give_up=False, deadline=deadline)
+                                   max_iter=60, give_up=False, budget=budget)
         if dist > 0.5 * stage:
             break  # this stage is out of reach: keep the last one reached
         c = trial
     dist = _distance(error.residual(model.final(c)))
     for _ in range(restarts):
-        if dist <= stop or time.perf_counter() > deadline:
+        if dist <= stop or (budget is not None and budget.exhausted()):
             break
         start_c = rng.uniform(np.maximum(low, 0.5), np.maximum(np.maximum(low, 0.5), 2.0))
         trial, trial_dist = solve_newton(model, error, low, high, stop, max_iter=60, c0=start_c,
-                                         give_up=False, deadline=deadline)
+                                         give_up=False, budget=budget)
         if trial_dist < dist:
             c, dist = trial, trial_dist
-    if last_resort and dist > stop and time.perf_counter() < deadline:
+    if last_resort and dist > stop and (budget is None or not budget.exhausted()):
         res = least_squares(lambda x: error.residual(model.final(x)), c,
                             jac=lambda x: _jacobian(model, error, x), bounds=(low, high),
                             method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60)
@@ -278,7 +304,7 @@ def _jacobian(model, error, c):
 
 
 def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-7,
-             deadline=np.inf):
+             budget=None):
     """The paper's conjugate gradient on f = |r|^2 / 2.
 
     The gradient comes from recombining cached segment results: each stretched segment is
@@ -309,8 +335,10 @@ def solve_cg(model: StretchModel, error: GoalError, low, high, stop, epsilon=1e-
         return f0, out
 
     def out_of_time(_):
-        if time.perf_counter() > deadline:
-            raise StopIteration
+        if budget is not None:
+            if budget.exhausted():
+                raise StopIteration
+            budget.spend()
 
     res = minimize(fun, np.ones(k), jac=True, method="CG", callback=out_of_time,
                    options={"gtol": 1e-14, "maxiter": 200})
@@ -336,12 +364,13 @@ class _State:
 
 
 def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng,
-                    deadline, thorough=True, position_only=False) -> _State:
+                    budget, thorough=True, position_only=False) -> _State:
     """Algorithm 1 passes on ``trajectory`` (pieces as given); the best result, unverified.
 
     ``thorough`` adds scipy's least squares as the last resort; intermediate goals, which
     need not be reached exactly (Algorithm 2), go without it.
     """
+    budget = _as_budget(budget)
     error = GoalError(trajectory.group, goal, position_only)
     dim = error.dim
     state = _State(trajectory, np.ones(trajectory.n_pieces),
@@ -353,7 +382,7 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         if pos <= tolerance and ori <= tolerance:
             state.message = "reached the goal"
             break
-        if time.perf_counter() > deadline:
+        if budget.exhausted():
             state.message = "time budget exhausted"
             break
         current = state.trajectory
@@ -371,17 +400,17 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         for selection in usable[:options.retries]:
             model = StretchModel(current, selection)
             c, new = solver(model, error, low_all[selection], options.max_stretch, stop,
-                            deadline=deadline)
+                            budget=budget)
             if best is None or new < best[2]:
                 best = (selection, c, new)
             if new <= dist * (1.0 - options.progress) or new <= stop:
                 break
         if (options.fallback and (best is None or best[2] > dist * (1.0 - options.progress))
-                and time.perf_counter() < deadline):
+                and not budget.exhausted()):
             c, new = solve_continued(StretchModel(current, candidates), error,
                                      low_all[candidates], options.max_stretch, stop, rng,
                                      last_resort=thorough and options.last_resort,
-                                     deadline=deadline)
+                                     budget=budget)
             if best is None or new < best[2]:
                 best = (candidates, c, new)
         if best is None:
@@ -469,7 +498,8 @@ def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = 
         stretched = []
     else:
         refined, owner = trajectory.refined(segment_length(trajectory, options))
-        state = stretch_towards(refined, goal, tolerance, options, rng, deadline)
+        state = stretch_towards(refined, goal, tolerance, options, rng,
+                                Budget(options.time_budget))
         output, first = state.trajectory.merged(owner)
         passes, message = state.passes, state.message
         changed = np.nonzero(state.factors[first] != 1.0)[0]
