@@ -383,7 +383,7 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
             state.message = "reached the goal"
             break
         if budget.exhausted():
-            state.message = "time budget exhausted"
+            state.message = "work or time budget exhausted"
             break
         current = state.trajectory
         dist = _distance(state.residual)

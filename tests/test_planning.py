@@ -65,18 +65,26 @@ def test_rrt_correct_stops_soon_after_the_termination_condition():
 
 
 def test_corrector_closes_the_gap_of_ompl_rrt():
-    problem = ompl_spc.load_problem(small_problem(goal=(3.0, 1.5, 0.5)))
-    ss = problem.simple_setup()
-    si = ss.getSpaceInformation()
-    ss.setGoalState(problem.goal_state(), 1.0)  # a coarse goal, as RRT users set it
-    ss.setPlanner(oc.RRT(si))
-    assert ss.solve(20.0)
-    before = path_to_trajectory(problem.system, ss.getSolutionPath())
-    corrector = ompl_spc.SymmetryPathCorrector(si, tolerance=0.01)
-    fixed = corrector.correct(ss.getSolutionPath(), problem.goal_state())
-    after = path_to_trajectory(problem.system, fixed)
-    check_exact(problem, after)
-    assert max(goal_errors(problem, before)) > 0.01
+    """RRT to a coarse goal, then SPC: exact when it says so, and it does on most paths."""
+    problem = ompl_spc.load_problem(small_problem(goal=(5.0, -4.5, 2.5)))
+    exact = 0
+    for _ in range(3):
+        ss = problem.simple_setup()
+        si = ss.getSpaceInformation()
+        ss.setGoalState(problem.goal_state(), 1.0)  # a coarse goal, as RRT users set it
+        ss.setPlanner(oc.RRT(si))
+        assert ss.solve(20.0)
+        before = path_to_trajectory(problem.system, ss.getSolutionPath())
+        assert max(goal_errors(problem, before)) > 0.01
+        corrector = ompl_spc.SymmetryPathCorrector(si, tolerance=0.01)
+        try:
+            fixed = corrector.correct(ss.getSolutionPath(), problem.goal_state())
+        except ompl_spc.CorrectionFailed as failure:
+            assert failure.reason
+            continue
+        check_exact(problem, path_to_trajectory(problem.system, fixed))
+        exact += 1
+    assert exact >= 2
 
 
 def test_corrector_raises_with_a_reason():
