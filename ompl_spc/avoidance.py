@@ -15,15 +15,13 @@ differ once pieces are stretched; the base-space path is the same curve througho
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from .spc import GoalError, SPCOptions, stretch_towards
+from .spc import Budget, GoalError, SPCOptions, stretch_towards
 from .trajectory import Trajectory
 
-ALPHA = 0.5  # pull-back rate of intermediate goals (paper: 1/2)
 MAX_PULLS = 12  # alpha^12 = 2.4e-4: closer than that to the original counts as on it
 MAX_STEPS = 60  # bound on the iterations of Algorithm 2's loop
 
@@ -98,7 +96,7 @@ class Plan:
     def starting_at(self, fibre) -> Plan:
         return Plan(self.trajectory.with_start(fibre), self.ref_start, self.ref_rate)
 
-    def corrected(self, goal, tolerance, options, rng, deadline, final) -> Plan:
+    def corrected(self, goal, tolerance, options, rng, budget, final) -> Plan:
         """Algorithm 1 on this plan towards ``goal`` (best effort, unverified).
 
         Towards an intermediate goal (not ``final``) the position counts most and the
@@ -106,7 +104,7 @@ class Plan:
         """
         refined, owner = self.trajectory.refined(options.max_segment)
         offsets = _offsets_in_source(refined, owner) * self.ref_rate[owner]
-        state = stretch_towards(refined, goal, tolerance, options, rng, deadline,
+        state = stretch_towards(refined, goal, tolerance, options, rng, budget,
                                 thorough=final, position_only=not final)
         return Plan(state.trajectory, self.ref_start[owner] + offsets,
                     self.ref_rate[owner] / state.factors).merged()
@@ -137,7 +135,7 @@ def _offsets_in_source(refined: Trajectory, owner):
     return start - group_start
 
 
-def intermediate_goals(scene, original: Trajectory, colliding, reference_time, alpha=ALPHA):
+def intermediate_goals(scene, original: Trajectory, colliding, reference_time, alpha):
     """Free points on the line in G from the original plan's state at ``reference_time`` to
     the colliding state (paper note 2): first the paper's s(alpha^n) with the smallest free
     n >= 1, then a weaker and a stronger pull to retry with when that one fails."""
@@ -160,7 +158,7 @@ def intermediate_goals(scene, original: Trajectory, colliding, reference_time, a
 
 
 def correct_with_obstacles(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng,
-                           deadline, scene, original: Trajectory):
+                           budget: Budget, scene, original: Trajectory):
     """Algorithm 2, repeated while a round cuts the distance to the goal by ``progress``.
 
     Returns (output trajectory, rounds, message); the caller verifies the output.
@@ -170,8 +168,8 @@ def correct_with_obstacles(trajectory: Trajectory, goal, tolerance, options: SPC
     if not bool(np.all(scene.valid(trajectory.start_fibre))):
         return trajectory, 0, "the start state is in collision"
     best, best_dist, rounds, message = None, np.inf, 0, ""
-    while rounds < options.max_passes and time.perf_counter() < deadline:
-        result, message = _algorithm2(plan, goal, tolerance, options, rng, deadline, scene,
+    while rounds < options.max_passes and not budget.exhausted():
+        result, message = _algorithm2(plan, goal, tolerance, options, rng, budget, scene,
                                       original)
         if result is None:
             break
@@ -190,12 +188,12 @@ def correct_with_obstacles(trajectory: Trajectory, goal, tolerance, options: SPC
     return best.trajectory, rounds, message
 
 
-def _algorithm2(plan: Plan, goal, tolerance, options, rng, deadline, scene, original):
+def _algorithm2(plan: Plan, goal, tolerance, options, rng, budget, scene, original):
     """One run of Algorithm 2 from ``plan``'s start; (collision-free plan, "") or (None, why)."""
     stack = []
     for _ in range(MAX_STEPS):
-        if time.perf_counter() > deadline:
-            return None, "time budget exhausted"
+        if budget.exhausted():
+            return None, "work or time budget exhausted"
         hit = scene.first_collision(plan.trajectory)
         if hit is None:
             head, tail = plan, None
@@ -205,14 +203,15 @@ def _algorithm2(plan: Plan, goal, tolerance, options, rng, deadline, scene, orig
                 return None, "the robot is in collision at its current state"
             colliding = head.trajectory.final_fibre
             targets = intermediate_goals(scene, original, colliding,
-                                         head.reference_time(head.trajectory.duration))
+                                         head.reference_time(head.trajectory.duration),
+                                         options.alpha)
             if not targets:
                 return None, "no free intermediate goal between the path and the original"
         if tail is None:
             targets = [goal]
         fixed = None
         for target in targets:  # the paper's goal first; others only when its end collides
-            fixed = head.corrected(target, tolerance, options, rng, deadline, final=tail is None)
+            fixed = head.corrected(target, tolerance, options, rng, budget, final=tail is None)
             fixed_hit = scene.first_collision(fixed.trajectory)
             if fixed_hit is None or bool(np.all(scene.valid(fixed.trajectory.final_fibre))):
                 break

@@ -8,12 +8,9 @@ can compare "planner then SPC" (``rrt+spc``, ``kpiece+spc``) with the planners a
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 from ompl import base as ob
 
-from .avoidance import correct_with_obstacles
 from .base_control import transition
 from .errors import CorrectionFailed
 from .ompl_adapters import (
@@ -23,7 +20,7 @@ from .ompl_adapters import (
     system_of,
     trajectory_to_path,
 )
-from .spc import GoalError, SPCOptions, correct, same_base_curve
+from .spc import SPCOptions, correct
 from .trajectory import Trajectory
 
 TRANSITION_RATE = 0.4  # of the control limits: leaves SPC room to shorten the added piece
@@ -53,7 +50,6 @@ class SymmetryPathCorrector:
 
     def correct_trajectory(self, trajectory: Trajectory, goal_fibre, goal_base) -> Trajectory:
         """The same on a ``Trajectory``; returns the verified corrected trajectory."""
-        start = time.perf_counter()
         if np.any(np.abs(trajectory.final_base - goal_base) > 0.0):
             controls, durations = transition(self.system.limits, trajectory.final_base,
                                              goal_base, rate=TRANSITION_RATE)
@@ -61,38 +57,13 @@ class SymmetryPathCorrector:
                 self.system, trajectory.start_fibre, trajectory.start_base,
                 np.concatenate([trajectory.controls, controls[None]]),
                 np.concatenate([trajectory.durations, durations[None]]))
-        if self.scene is None:
-            result = correct(trajectory, goal_fibre, self.tolerance, self.options)
-            if not result.success:
-                raise CorrectionFailed(result.message, result)
-            out = result.trajectory
-        else:
-            rng = np.random.default_rng(self.options.seed)
-            deadline = start + self.options.time_budget
-            out, _, message = correct_with_obstacles(trajectory, goal_fibre, self.tolerance,
-                                                     self.options, rng, deadline, self.scene,
-                                                     trajectory)
-            reason = self._check(trajectory, out, goal_fibre, goal_base)
-            if reason:
-                raise CorrectionFailed(f"{message}; {reason}" if message else reason)
-        self.last_trajectory = out
-        return out
-
-    def _check(self, source, out, goal_fibre, goal_base):
-        """Why ``out`` is not an exact, collision-free correction of ``source`` ("" if it is)."""
-        fresh = Trajectory.create(self.system, out.start_fibre, out.start_base, out.controls,
-                                  out.durations)
-        error = GoalError(self.system.group, goal_fibre)
-        pos, ori = error.errors(error.residual(fresh.final_fibre.matrix()))
-        if pos > self.tolerance or ori > self.tolerance:
-            return f"misses the goal (position {pos:.3g}, orientation {ori:.3g})"
-        if np.any(np.abs(fresh.final_base - goal_base) > self.tolerance):
-            return "misses the goal's base state"
-        if not same_base_curve(source, fresh):
-            return "base-space path changed"
-        if self.scene is not None and not self.scene.trajectory_valid(fresh):
-            return "the corrected path collides"
-        return ""
+        result = correct(trajectory, goal_fibre, self.tolerance, self.options, scene=self.scene)
+        if not result.success:
+            raise CorrectionFailed(result.message, result)
+        if np.any(np.abs(result.trajectory.final_base - goal_base) > self.tolerance):
+            raise CorrectionFailed("misses the goal's base state", result)
+        self.last_trajectory = result.trajectory
+        return result.trajectory
 
 
 class PlannerThenSPC(ob.Planner):

@@ -13,18 +13,16 @@ from Python).
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
-from .avoidance import ALPHA, correct_with_obstacles
 from .base_control import transition
 from .lie import SE2, SE3
 from .ompl_adapters import state_to_fibre_base, system_of, trajectory_to_path
-from .spc import GoalError, SPCOptions
+from .spc import Budget, GoalError, SPCOptions, correct_in_scene
 from .trajectory import Trajectory
 
 HEADING_WEIGHT = 0.5  # metres per unit of heading-vector difference in nearest neighbours
@@ -96,13 +94,15 @@ class RRTCorrect(ob.Planner):
     initial base value; ``library_pieces`` (2) and ``piece_duration`` (1.0 s) their shape;
     ``alpha`` (0.5) pull-back of intermediate goals in SPC with obstacles; ``progress``
     (0.3) the progress a correction must make to be repeated; ``goal_tolerance`` (None:
-    the goal's threshold) in metres, radians and base units; ``correction_time`` (0.3 s)
-    time budget of one ExtendCorrect, which bounds how late ``solve`` can stop.
+    the goal's threshold) in metres, radians and base units; ``correction_iterations``
+    (150) Newton iterations one ExtendCorrect may spend, which keeps runs repeatable for an
+    ``ompl.util.RNG`` seed; ``correction_time`` (0.4 s) its wall-clock cap, a safety net that
+    bounds how late ``solve`` returns after its termination condition.
     """
 
     def __init__(self, si, goal_bias=0.2, library_grid=5, library_paths=24, library_pieces=2,
-                 piece_duration=1.0, alpha=ALPHA, progress=0.3, goal_tolerance=None,
-                 correction_time=0.3, name="RRTCorrect"):
+                 piece_duration=1.0, alpha=0.5, progress=0.3, goal_tolerance=None,
+                 correction_iterations=150, correction_time=0.4, name="RRTCorrect"):
         super().__init__(si, name)
         self.system = system_of(si)
         self.scene = si.scene
@@ -114,6 +114,7 @@ class RRTCorrect(ob.Planner):
         self.alpha = alpha
         self.progress = progress
         self.goal_tolerance = goal_tolerance
+        self.correction_iterations = correction_iterations
         self.correction_time = correction_time
         self.library = None
         self.clear()
@@ -241,11 +242,11 @@ class RRTCorrect(ob.Planner):
         if not self.scene.trajectory_valid(new_part):
             return None
         self.corrections += 1
-        options = SPCOptions(progress=self.progress, time_budget=self.correction_time,
+        options = SPCOptions(progress=self.progress, alpha=self.alpha,
                              seed=int(rng.integers(2**31)), last_resort=False)
-        deadline = time.perf_counter() + self.correction_time
-        corrected, _, _ = correct_with_obstacles(extended, sample, tolerance, options, rng,
-                                                 deadline, self.scene, extended)
+        budget = Budget(self.correction_time, self.correction_iterations)
+        corrected, _, _, _ = correct_in_scene(extended, sample, tolerance, options, rng, budget,
+                                              self.scene, extended)
         if corrected is not extended and self.scene.trajectory_valid(corrected):
             error = GoalError(self.system.group, sample)
             pos, ori = error.errors(error.residual(corrected.final_fibre.matrix()))

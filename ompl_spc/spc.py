@@ -18,7 +18,7 @@ The result is verified by re-integrating the whole output before it is called a 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
@@ -44,6 +44,7 @@ class SPCOptions:
     time_budget: float = 2.0  # seconds
     fallback: bool = True  # when no selection of dim G works, stretch all candidates at once
     last_resort: bool = True  # then scipy's least squares (slow on long paths: planners skip it)
+    alpha: float = 0.5  # Algorithm 2: intermediate goals pulled back by alpha^n (paper: 1/2)
     seed: int = 0
 
     def __post_init__(self):
@@ -66,13 +67,6 @@ class Budget:
     def exhausted(self) -> bool:
         return ((self.iterations is not None and self.used >= self.iterations)
                 or time.perf_counter() > self.deadline)
-
-
-def _as_budget(budget):
-    """A ``Budget``, or a deadline on ``time.perf_counter()``."""
-    if isinstance(budget, Budget):
-        return budget
-    return Budget(budget - time.perf_counter())
 
 
 @dataclass
@@ -370,7 +364,6 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
     ``thorough`` adds scipy's least squares as the last resort; intermediate goals, which
     need not be reached exactly (Algorithm 2), go without it.
     """
-    budget = _as_budget(budget)
     error = GoalError(trajectory.group, goal, position_only)
     dim = error.dim
     state = _State(trajectory, np.ones(trajectory.n_pieces),
@@ -479,32 +472,52 @@ def verify(original: Trajectory, output: Trajectory, goal, tolerance):
     return True, pos, ori, ""
 
 
+def stretch_to_goal(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng, budget):
+    """Algorithm 1 on a whole trajectory: candidates cut from its pieces, output merged back.
+
+    Returns (output, passes, message, [(output piece, source piece, factor)]); unverified.
+    """
+    refined, owner = trajectory.refined(segment_length(trajectory, options))
+    state = stretch_towards(refined, goal, tolerance, options, rng, budget)
+    output, first = state.trajectory.merged(owner)
+    changed = np.nonzero(state.factors[first] != 1.0)[0]
+    stretched = [(int(k), int(owner[first[k]]), float(state.factors[first[k]])) for k in changed]
+    return output, state.passes, state.message, stretched
+
+
+def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng, budget,
+                     scene, original: Trajectory):
+    """SPC without obstacles first, kept when it is collision free and reaches the goal (the
+    cheap common case); otherwise SPC with obstacles (Algorithm 2).  Unverified."""
+    from .avoidance import correct_with_obstacles
+
+    output, passes, message, stretched = stretch_to_goal(trajectory, goal, tolerance, options,
+                                                         rng, budget)
+    if verify(trajectory, output, goal, tolerance)[0] and scene.trajectory_valid(output):
+        return output, passes, message, stretched
+    output, passes, message = correct_with_obstacles(trajectory, goal, tolerance, options, rng,
+                                                     budget, scene, original)
+    return output, passes, message, []
+
+
 def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = SPCOptions(),
             *, scene=None, original=None) -> CorrectionResult:
     """Correct ``trajectory`` so that its final fibre pose reaches ``goal`` (a group element).
 
-    With a ``scene`` this is Algorithm 2 (obstacles, with ``original`` as reference path);
-    without, Algorithm 1.  Never raises for an uncorrectable path: the result says why.
+    With a ``scene`` obstacles are avoided (Algorithm 2, with ``original`` as the reference
+    path, by default ``trajectory``); without, Algorithm 1.  Never raises for an
+    uncorrectable path: the result says why, and only a verified result is a success.
     """
     start = time.perf_counter()
     rng = np.random.default_rng(options.seed)
-    deadline = start + options.time_budget
-    if scene is not None:
-        from .avoidance import correct_with_obstacles
-
-        output, passes, message = correct_with_obstacles(
-            trajectory, goal, tolerance, options, rng, deadline, scene,
-            trajectory if original is None else original)
-        stretched = []
+    budget = Budget(options.time_budget)
+    if scene is None:
+        output, passes, message, stretched = stretch_to_goal(trajectory, goal, tolerance,
+                                                             options, rng, budget)
     else:
-        refined, owner = trajectory.refined(segment_length(trajectory, options))
-        state = stretch_towards(refined, goal, tolerance, options, rng,
-                                Budget(options.time_budget))
-        output, first = state.trajectory.merged(owner)
-        passes, message = state.passes, state.message
-        changed = np.nonzero(state.factors[first] != 1.0)[0]
-        stretched = [(int(k), int(owner[first[k]]), float(state.factors[first[k]]))
-                     for k in changed]
+        output, passes, message, stretched = correct_in_scene(
+            trajectory, goal, tolerance, options, rng, budget, scene,
+            trajectory if original is None else original)
     ok, pos, ori, reason = verify(trajectory, output, goal, tolerance)
     if ok and scene is not None and not scene.trajectory_valid(output):
         ok, reason = False, "the corrected path collides"
@@ -513,7 +526,3 @@ def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = 
     return CorrectionResult(ok, output if ok else trajectory, pos, ori,
                             time.perf_counter() - start, passes, message or "reached the goal",
                             stretched)
-
-
-def with_method(options: SPCOptions, method: str) -> SPCOptions:
-    return replace(options, method=method)
