@@ -101,7 +101,8 @@ def test_corrector_raises_with_a_reason():
     assert failure.value.reason
 
 
-def test_planners_run_in_ompl_benchmark(tmp_path):
+def test_planners_run_in_ompl_benchmark(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # Benchmark writes a console log into the working directory
     problem = ompl_spc.load_problem(small_problem(goal=(3.0, 1.5, 0.5)))
     ss = problem.simple_setup()
     benchmark = ot.Benchmark(ss, "small")
