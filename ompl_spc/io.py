@@ -17,6 +17,7 @@ from .systems import System, make_system
 from .trajectory import Trajectory
 
 LIMIT_SLACK = 1e-9  # controls may sit this far outside their limits (rounding in JSON)
+MAX_SUBSTEPS = 2_000_000  # integration sub-steps of one trajectory (memory, not accuracy)
 
 
 def read_json_records(path):
@@ -122,8 +123,15 @@ def parse_trajectory(obj, where="trajectory") -> Trajectory:
         if isinstance(d, bool) or not isinstance(d, (int, float)) or not np.isfinite(d) or d < 0:
             raise InputError(f"{_prefixed(where, 'durations')}[{i}]",
                              f"must be a finite number >= 0, got {d!r}")
-    return Trajectory.create(system, fibre, base, np.array(controls, dtype=float).reshape(-1, 2),
-                             np.array(durations, dtype=float))
+    trajectory = Trajectory.create(system, fibre, base,
+                                   np.array(controls, dtype=float).reshape(-1, 2),
+                                   np.array(durations, dtype=float))
+    if trajectory.substeps.sum() > MAX_SUBSTEPS:
+        i = int(np.argmax(trajectory.substeps))
+        raise InputError(f"{_prefixed(where, 'durations')}[{i}]",
+                         f"too long to integrate: {int(trajectory.substeps.sum())} sub-steps "
+                         f"in all (at most {MAX_SUBSTEPS})")
+    return trajectory
 
 
 def check_control_limits(trajectory: Trajectory, where="trajectory"):
