@@ -57,15 +57,20 @@ def draw_correction(ax, initial, result: CorrectionResult, goal_position):
     ax.plot(*np.asarray(goal_position)[:, None], "o", color="k", ms=7, label="goal")
 
 
+def _free_problem(name, seed, offset):
+    """A 12-piece path from the identity, its goal ``offset`` from its end, and the result."""
+    rng = np.random.default_rng(seed)
+    system = system_by_name(name, curvature=0.5)
+    start = (system.group.identity(), np.array([1.0, 0.0]))
+    trajectory = random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0), start=start)
+    goal = trajectory.final_fibre.compose(offset)
+    return trajectory, goal, correct(trajectory, goal, 1e-3)
+
+
 def car_correction(out: Path, seed=3):
     """Paper Fig. 7: a car path that misses the goal, corrected by stretching 3 segments."""
-    rng = np.random.default_rng(seed)
-    system = system_by_name("car")
-    start = (SE2(np.array([0.0, 0.0, 0.0])), np.array([1.0, 0.0]))
-    trajectory = random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0), start=start)
+    trajectory, goal, result = _free_problem("car", seed, SE2(np.array([-0.6, 0.5, 0.25])))
     end = trajectory.final_fibre
-    goal = end.compose(SE2(np.array([-0.6, 0.5, 0.25])))
-    result = correct(trajectory, goal, 1e-3)
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 6))
     draw_correction(ax, trajectory, result, goal.translation)
@@ -82,12 +87,8 @@ def car_correction(out: Path, seed=3):
 
 def needle_correction(out: Path, seed=5):
     """Paper Fig. 8: a needle path in 3-D corrected to reach the goal."""
-    rng = np.random.default_rng(seed)
-    system = system_by_name("needle", curvature=0.5)
-    start = (SE3.identity(), np.array([1.0, 0.0]))
-    trajectory = random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0), start=start)
-    goal = trajectory.final_fibre.compose(SE3.exp(np.array([0.3, -0.4, 0.2, 0.15, -0.1, 0.2])))
-    result = correct(trajectory, goal, 1e-3)
+    offset = SE3.exp(np.array([0.3, -0.4, 0.2, 0.15, -0.1, 0.2]))
+    trajectory, goal, result = _free_problem("needle", seed, offset)
     plt = _pyplot()
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")

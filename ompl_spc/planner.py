@@ -53,18 +53,15 @@ class Library:
             nz = np.clip(z + controls[:, :, k] * duration, low_z, high_z)
             controls[:, :, k] = (nz - z) / duration
             z = nz
-        knots = starts[:, None, None] + np.concatenate(
-            [np.zeros((g, paths, 1, 2)), np.cumsum(controls * durations[..., None], axis=2)],
-            axis=2)
-        flat = (-1, 2)
-        pieces_per_path = pieces
-        transforms = system.pieces(knots[:, :, :-1].reshape(flat), controls.reshape(flat),
-                               durations.reshape(-1),
-                               system.substeps(knots[:, :, :-1].reshape(flat),
-                                               controls.reshape(flat), durations.reshape(-1)))[0]
-        first = np.arange(g * paths) * pieces_per_path
+        base0 = (starts[:, None, None] + np.concatenate(
+            [np.zeros((g, paths, 1, 2)), np.cumsum(controls * duration, axis=2)[:, :, :-1]],
+            axis=2)).reshape(-1, 2)
+        flat_controls, flat_durations = controls.reshape(-1, 2), durations.reshape(-1)
+        transforms = system.pieces(base0, flat_controls, flat_durations,
+                                   system.substeps(base0, flat_controls, flat_durations))[0]
+        first = np.arange(g * paths) * pieces
         ends = transforms[first]
-        for k in range(1, pieces_per_path):
+        for k in range(1, pieces):
             ends = ends.compose(transforms[first + k])
         return cls(starts, controls, durations, ends, z)
 
@@ -124,7 +121,6 @@ class RRTCorrect(ob.Planner):
         super().clear()
         self.nodes = []  # Trajectory from the root, per node
         self.parents = []  # index of the node each node was extended from (-1: root)
-        self.reached_sample = []  # whether the node's correction reached its sample
         self.iterations = 0
         self.corrections = 0
         self.exact_connections = 0
@@ -153,7 +149,7 @@ class RRTCorrect(ob.Planner):
         if not self.nodes:
             root = Trajectory.create(system, start_fibre, start_base, np.zeros((0, 2)),
                                      np.zeros(0))
-            self._add(root, -1, False)
+            self._add(root, -1)
         goal_error = GoalError(system.group, goal_fibre)
         best = self._best(goal_error, goal_base)
         while not ptc() and best[1] > tolerance:
@@ -165,7 +161,7 @@ class RRTCorrect(ob.Planner):
                                         tolerance, rng)
             if path is None:
                 continue
-            self._add(path, node, True)
+            self._add(path, node)
             err = _goal_errors(goal_error, goal_base, path)
             if err < best[1]:
                 best = (len(self.nodes) - 1, err)
@@ -177,10 +173,9 @@ class RRTCorrect(ob.Planner):
                                 else ob.PlannerStatus.APPROXIMATE_SOLUTION)
 
     # --- the algorithm --------------------------------------------------------------------
-    def _add(self, trajectory, parent, corrected):
+    def _add(self, trajectory, parent):
         self.nodes.append(trajectory)
         self.parents.append(parent)
-        self.reached_sample.append(corrected)
         pos, head = pose_features(trajectory.final_fibre)
         pos, head = np.reshape(pos, (1, -1)), np.reshape(head, (1, -1))
         if len(self.nodes) == 1:
