@@ -17,6 +17,7 @@ from .systems import System, make_system
 from .trajectory import Trajectory
 
 LIMIT_SLACK = 1e-9  # controls may sit this far outside their limits (rounding in JSON)
+MIN_TOLERANCE = 1e-9  # below this an answer would only agree with our own integrator
 MAX_SUBSTEPS = 2_000_000  # integration sub-steps of one trajectory (memory, not accuracy)
 
 
@@ -134,17 +135,26 @@ def parse_trajectory(obj, where="trajectory") -> Trajectory:
     return trajectory
 
 
-def check_control_limits(trajectory: Trajectory, where="trajectory"):
-    """Raise if a control leaves the system's a/rho limits (a correction could not fix it)."""
-    low, high = trajectory.system.limits.control_bounds()
+def check_limits(trajectory: Trajectory, where="trajectory"):
+    """Raise if a control leaves the a/rho limits or the base leaves the v/omega limits
+    (a symmetry correction keeps both, so it could not repair them)."""
+    limits = trajectory.system.limits
+    low, high = limits.control_bounds()
     bad = np.nonzero(np.any((trajectory.controls < low - LIMIT_SLACK)
                             | (trajectory.controls > high + LIMIT_SLACK), axis=1))[0]
     if bad.size:
         i = int(bad[0])
         raise InputError(f"{where}.controls[{i}]",
                          f"{trajectory.controls[i].tolist()} outside the limits a in "
-                         f"{list(trajectory.system.limits.a)}, rho in "
-                         f"{list(trajectory.system.limits.rho)}")
+                         f"{list(limits.a)}, rho in {list(limits.rho)}")
+    low, high = limits.base_bounds()
+    knots = trajectory.base_knots  # the base is linear inside a piece: its ends suffice
+    bad = np.nonzero(np.any((knots < low - LIMIT_SLACK) | (knots > high + LIMIT_SLACK), axis=1))[0]
+    if bad.size:
+        i = int(bad[0])
+        field = f"{where}.start" if i == 0 else f"{where}.controls[{i - 1}]"
+        raise InputError(field, f"takes (v, omega) to {knots[i].tolist()}, outside the limits "
+                         f"v in {list(limits.v)}, omega in {list(limits.omega)}")
 
 
 def trajectory_json(trajectory: Trajectory) -> dict:
@@ -178,14 +188,15 @@ def parse_correction_problem(obj) -> CorrectionProblem:
     if "trajectory" not in obj:
         raise InputError("trajectory", "missing")
     trajectory = parse_trajectory(obj["trajectory"], "trajectory")
-    check_control_limits(trajectory)
+    check_limits(trajectory)
     system = trajectory.system
     final_base = trajectory.final_base
     goal_fibre, goal_base = parse_state(system, obj.get("goal"), "goal",
                                         base_default=tuple(final_base))
     tolerance = parse_number(obj, "tolerance", "", default=1e-3)
-    if not tolerance > 0:
-        raise InputError("tolerance", "must be positive")
+    if not tolerance >= MIN_TOLERANCE:
+        raise InputError("tolerance", f"must be at least {MIN_TOLERANCE} (the integration's "
+                         f"accuracy), got {tolerance!r}")
     mismatch = np.abs(goal_base - final_base)
     slack = max(tolerance, 1e-6)
     for k, name in enumerate(("v", "omega")):

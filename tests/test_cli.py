@@ -74,6 +74,8 @@ def test_unsolvable_problem_exits_1(tmp_path):
     (lambda r: r.__setitem__("tolerance", "small"), "tolerance"),
     (lambda r: r["trajectory"].__setitem__("system", "boat"), "trajectory.system"),
     (lambda r: r["goal"].__setitem__("v", 99.0), "goal.v"),
+    (lambda r: r["trajectory"]["start"].__setitem__("v", 5.0), "trajectory.start"),
+    (lambda r: r.__setitem__("tolerance", 1e-15), "tolerance"),
 ])
 def test_bad_input_exits_2_naming_the_field(tmp_path, mutate, field):
     record = correction_record("car", 5)
