@@ -8,7 +8,7 @@ For car, segway and needle trajectories of 20 and 1000 random pieces this times
       ``system.pieces`` call per piece, composing as it goes;
   (c) ``trajectory.final_after_stretch(indices, factors)``: only the 3 stretched pieces are
       integrated, the rest comes from the trajectory's caches (``knots``, ``prepared``,
-      ``knot_matrices``, built once before timing);
+      ``knot_matrices`` and on SE(2) ``planar_knots``, built once before timing);
   (d) ``StretchModel(trajectory, indices)`` built once, then ``.final(factors)``: what an
       optimiser calls at every iteration.
 
@@ -30,6 +30,7 @@ import time
 import numpy as np
 
 from ompl_spc.generate import random_trajectory, system_by_name
+from ompl_spc.lie import SE2
 from ompl_spc.trajectory import StretchModel, Trajectory
 
 SYSTEMS = ("car", "segway", "needle")
@@ -98,6 +99,8 @@ def benchmark(name, pieces, repeat, seed):
     trajectory = random_trajectory(system, rng, pieces=pieces, duration=(0.05, 1.2))
     # the caches are the point of (c) and (d): build them once, outside the timing
     trajectory.knots, trajectory.prepared, trajectory.knot_matrices  # noqa: B018
+    if system.group is SE2:
+        trajectory.planar_knots  # noqa: B018
     draws = draw_stretches(trajectory, rng, repeat)
     slow_draws = draws[:max(3, repeat // 5)] if pieces > 100 else draws
 

@@ -164,15 +164,19 @@ def correct_with_obstacles(trajectory: Trajectory, goal, tolerance, options: SPC
     Returns (output trajectory, rounds, message); the caller verifies the output.
     """
     error = GoalError(trajectory.group, goal)
-    plan = Plan.matching(trajectory, original)
+    start = Plan.matching(trajectory, original)
     if not bool(np.all(scene.valid(trajectory.start_fibre))):
         return trajectory, 0, "the start state is in collision"
     best, best_dist, rounds, message = None, np.inf, 0, ""
+    plan, restarts = start, 0
     while rounds < options.max_passes and not budget.exhausted():
         result, message = _algorithm2(plan, goal, tolerance, options, rng, budget, scene,
                                       original)
         if result is None:
-            break
+            if best is not None or restarts >= options.restarts:
+                break
+            plan, restarts = start, restarts + 1  # the next run draws other selections
+            continue
         rounds += 1
         r = error.residual(result.trajectory.final_fibre.matrix())
         dist = float(np.linalg.norm(r))

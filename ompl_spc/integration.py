@@ -119,6 +119,24 @@ class PlanarPieces(_Prepared):
         new.total = self.total[indices]
         return new
 
+    def phasors(self, indices):
+        """The pieces ``indices`` for evaluation as complex numbers x + iy, e^{i theta}.
+
+        Returns (owner, starts, phase, weight): i * heading at every node of the pieces
+        (nodes of piece j from starts[j]) then i * total per piece, with owner the piece of
+        each entry and weight zero on the totals.  At stretch factors c, with
+        e = exp(c[owner] * phase), piece j ends at translation c_j * (sum of weight * e over
+        its nodes) and rotation e[-k + j], so one exp serves both.
+        """
+        indices = np.asarray(indices, dtype=np.int64)
+        rows = self._take_rows(indices)
+        nodes = GAUSS_NODES * self.substeps[indices]
+        pieces = np.arange(len(indices))
+        owner = np.concatenate([np.repeat(pieces, nodes), pieces])
+        phase = 1j * np.concatenate([self.heading[rows].ravel(), self.total[indices]])
+        weight = np.concatenate([self.weight[rows].ravel(), np.zeros(len(indices), complex)])
+        return owner, nodes.cumsum() - nodes, phase, weight
+
     def transforms(self, stretch=None, derivative=False):
         """(SE2 batch of end transforms, body twists d/dc or None)."""
         c = self._stretch(stretch)

@@ -17,8 +17,9 @@ The result is verified by re-integrating the whole output before it is called a 
 
 from __future__ import annotations
 
+import itertools
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy.optimize import least_squares, minimize
@@ -28,6 +29,7 @@ from .trajectory import StretchModel, Trajectory, suffix_products
 
 METHODS = ("newton", "cg")
 MAX_CONDITION = 1e8  # selections worse than this cannot move the end in every direction
+RESTRETCH_SPREADS = (0.2, 0.4, 0.7)  # log-normal spreads of random re-stretchings, in turn
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,8 @@ class SPCOptions:
     fallback: bool = True  # when no selection of dim G works, stretch all candidates at once
     last_resort: bool = True  # then scipy's least squares (slow on long paths: planners skip it)
     alpha: float = 0.5  # Algorithm 2: intermediate goals pulled back by alpha^n (paper: 1/2)
+    restarts: int = 3  # with obstacles: Algorithm 2 runs again from the start when one fails
+    avoidance_share: float = 0.25  # of the budget for Algorithm 2; then random re-stretchings
     seed: int = 0
 
     def __post_init__(self):
@@ -60,9 +64,20 @@ class Budget:
         self.deadline = time.perf_counter() + seconds
         self.iterations = iterations
         self.used = 0
+        self.parent = None
 
     def spend(self):
         self.used += 1
+        if self.parent is not None:
+            self.parent.spend()
+
+    def portion(self, fraction: float) -> Budget:
+        """A budget for ``fraction`` of what is left here; its spending counts here too."""
+        part = Budget(fraction * max(0.0, self.deadline - time.perf_counter()),
+                      None if self.iterations is None
+                      else int(fraction * max(0, self.iterations - self.used)))
+        part.parent = self
+        return part
 
     def exhausted(self) -> bool:
         return ((self.iterations is not None and self.used >= self.iterations)
@@ -488,16 +503,44 @@ def stretch_to_goal(trajectory: Trajectory, goal, tolerance, options: SPCOptions
 def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng, budget,
                      scene, original: Trajectory):
     """SPC without obstacles first, kept when it is collision free and reaches the goal (the
-    cheap common case); otherwise SPC with obstacles (Algorithm 2).  Unverified."""
+    cheap common case); otherwise SPC with obstacles (Algorithm 2) on part of the budget, then
+    free SPC from random re-stretchings of the path until one is collision free.  Unverified."""
     from .avoidance import correct_with_obstacles
+
+    def usable(output):
+        return verify(trajectory, output, goal, tolerance)[0] and scene.trajectory_valid(output)
 
     output, passes, message, stretched = stretch_to_goal(trajectory, goal, tolerance, options,
                                                          rng, budget)
-    if verify(trajectory, output, goal, tolerance)[0] and scene.trajectory_valid(output):
+    if usable(output):
         return output, passes, message, stretched
-    output, passes, message = correct_with_obstacles(trajectory, goal, tolerance, options, rng,
-                                                     budget, scene, original)
-    return output, passes, message, []
+    output, passes, message = correct_with_obstacles(
+        trajectory, goal, tolerance, options, rng, budget.portion(options.avoidance_share),
+        scene, original)
+    if usable(output) or budget.exhausted():
+        return output, passes, message, []
+    restarted = restretch_to_goal(trajectory, goal, tolerance, options, rng, budget, usable)
+    return (output, passes, message, []) if restarted is None else (restarted, 1, "", [])
+
+
+def restretch_to_goal(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng, budget,
+                      accept):
+    """Free SPC from randomly stretched copies of ``trajectory`` (same base curve) until
+    ``accept`` takes an output: a sampling search over the stretch factors, for the paths
+    whose projected obstacles Algorithm 2 does not get round.  None when the budget ends."""
+    low = np.maximum(trajectory.min_stretch(), 1e-3) * (1.0 + 1e-9)
+    every = np.arange(trajectory.n_pieces)
+    quick = replace(options, last_resort=False)
+    for trial in itertools.count():
+        if budget.exhausted():
+            return None
+        spread = RESTRETCH_SPREADS[trial % len(RESTRETCH_SPREADS)]
+        factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low,
+                          options.max_stretch)
+        output = stretch_to_goal(trajectory.stretched(every, factors), goal, tolerance, quick,
+                                 rng, budget)[0]
+        if accept(output):
+            return output
 
 
 def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = SPCOptions(),

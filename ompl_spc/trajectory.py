@@ -14,6 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
+from .lie import SE2
 from .systems import System
 
 
@@ -91,6 +92,12 @@ class Trajectory:
     def knot_matrices(self):
         """Homogeneous matrices of ``knots`` and of their inverses, for chain products."""
         return self.knots.matrix(), self.knots.inverse().matrix()
+
+    @cached_property
+    def planar_knots(self):
+        """SE(2) only: ``knots`` as complex translations x + iy and rotations e^{i theta}."""
+        params = self.knots.params
+        return params[:, 0] + 1j * params[:, 1], np.exp(1j * params[:, 2])
 
     @property
     def final_fibre(self):
@@ -238,22 +245,36 @@ class StretchModel:
 
     With the pieces ``i_1 < ... < i_k`` stretched, the final pose is
     ``G_0 s_1(c_1) G_1 ... s_k(c_k) G_k`` where the G_j are cached products of the
-    untouched pieces; only the k chosen pieces are ever re-integrated.
+    untouched pieces; only the k chosen pieces are ever re-integrated.  On SE(2) the chain
+    is evaluated by ``_PlanarChain``; the generic path works on homogeneous matrices.
     """
 
     def __init__(self, trajectory: Trajectory, indices):
         self.trajectory = trajectory
         self.indices = np.asarray(indices, dtype=np.int64)
         self.order = np.argsort(self.indices)
-        idx = self.indices[self.order]
-        if np.any(np.diff(idx) <= 0):
+        self.sorted = self.indices[self.order]
+        if np.any(self.sorted[1:] <= self.sorted[:-1]):
             raise ValueError("stretched pieces must be distinct")
         self.group = trajectory.group
-        at, inverse = trajectory.knot_matrices
-        ends = np.append(idx[1:], trajectory.n_pieces)
-        self.gaps = [at[idx[0]], *(inverse[idx + 1] @ at[ends])]
-        self.later_gaps = np.stack(self.gaps[1:])
-        self.prepared = trajectory.prepared.take(idx)
+        self.planar = _PlanarChain(trajectory, self.sorted) if self.group is SE2 else None
+
+    @cached_property
+    def gaps(self):
+        """G_0, ..., G_k as homogeneous matrices, shape (k+1, m, m)."""
+        at, inverse = self.trajectory.knot_matrices
+        idx = self.sorted
+        ends = np.append(idx[1:], self.trajectory.n_pieces)
+        return np.concatenate([at[idx[:1]], inverse[idx + 1] @ at[ends]])
+
+    @property
+    def later_gaps(self):
+        return self.gaps[1:]
+
+    @cached_property
+    def prepared(self):
+        """The stretched pieces, prepared, in increasing index order."""
+        return self.trajectory.prepared.take(self.sorted)
 
     def _pieces(self, factors, derivative):
         c = np.asarray(factors, dtype=float)[self.order]
@@ -262,11 +283,17 @@ class StretchModel:
 
     def final(self, factors):
         """Final pose as a homogeneous matrix."""
+        if self.planar is not None:
+            return self.planar.final(np.asarray(factors, dtype=float)[self.order])
         pieces, _ = self._pieces(factors, False)
         return self.gaps[0] @ suffix_products(pieces @ self.later_gaps)[0]
 
     def final_and_jacobian(self, factors):
         """Final pose (matrix) and d(final)/dc as body twists at the final pose, (dim, k)."""
+        if self.planar is not None:
+            final, columns = self.planar.final_and_jacobian(
+                np.asarray(factors, dtype=float)[self.order])
+            return final, self._unsorted(columns)
         pieces, twists = self._pieces(factors, True)
         after = suffix_products(pieces @ self.later_gaps)  # s_j G_j ... s_k G_k
         final = self.gaps[0] @ after[0]
@@ -274,6 +301,74 @@ class StretchModel:
         tails = self.later_gaps.copy()
         tails[:-1] = self.later_gaps[:-1] @ after[1:]
         columns = self.group.vee(np.linalg.inv(tails) @ self.group.hat(twists) @ tails).T
-        inverse_order = np.empty_like(self.order)
-        inverse_order[self.order] = np.arange(len(self.order))
-        return final, columns[:, inverse_order]
+        return final, self._unsorted(columns)
+
+    def _unsorted(self, columns):
+        """Jacobian columns, computed for the sorted pieces, in the order of ``indices``."""
+        out = np.empty_like(columns)
+        out[:, self.order] = columns
+        return out
+
+
+class _PlanarChain:
+    """``G_0 s_1(c_1) G_1 ... s_k(c_k) G_k`` on SE(2) in complex numbers, in few NumPy calls.
+
+    An element is (z, u) = (x + iy, e^{i theta}) and (z1, u1)(z2, u2) = (z1 + u1 z2, u1 u2),
+    so the rotations before the elements are a cumulative product and the final position a
+    dot product with them.  For a few pieces NumPy's per-call overhead, not arithmetic, is
+    the cost: the matrix path makes about 40 NumPy calls, this one about 15 (3x faster).
+    Everything that does not depend on c is computed once here (the quadrature data of
+    ``PlanarPieces.phasors`` and the gaps); only the pieces' slots are refilled per call.
+    """
+
+    def __init__(self, trajectory, indices):
+        k = len(indices)
+        # rotations [1, G_0, s_1, G_1, ..., s_k, G_k]: the cumulative product is the
+        # rotation before each element and, last, the final rotation
+        self.rotations = np.ones(2 * k + 2, complex)
+        self.translations = np.zeros(2 * k + 1, complex)  # [G_0, s_1, G_1, ..., s_k, G_k]
+        # G_0 is the knot before the first piece; G_j runs from the knot after piece j
+        # to the knot before piece j + 1 (or the end)
+        z, u = trajectory.planar_knots
+        after = indices + 1
+        ends = np.append(indices[1:], trajectory.n_pieces)
+        back = u[after].conj()  # rotation of the inverse of the knot after piece j
+        self.rotations[1], self.translations[0] = u[indices[0]], z[indices[0]]
+        self.rotations[3::2] = back * u[ends]
+        self.translations[2::2] = back * (z[ends] - z[after])
+        self.owner, self.starts, self.phase, self.weight = \
+            trajectory.prepared.phasors(indices)
+        self.turn = self.phase[-k:]  # i * heading change of each piece at c = 1
+
+    def _evaluate(self, c):
+        """Rotations before the elements, translations, and the quadrature terms."""
+        c = c.astype(complex)
+        angle = c[self.owner] * self.phase
+        exp = np.exp(angle)
+        terms = self.weight * exp
+        rotations, translations = self.rotations.copy(), self.translations.copy()
+        rotations[2::2] = exp[-len(c):]
+        translations[1::2] = c * np.add.reduceat(terms, self.starts)
+        return np.multiply.accumulate(rotations), translations, angle, terms
+
+    def final(self, c):
+        before, translations, _, _ = self._evaluate(c)
+        return _planar_matrix(before[-1], before[:-1].dot(translations))
+
+    def final_and_jacobian(self, c):
+        """Final pose and, sorted, d(final)/dc as body twists (see ``StretchModel``)."""
+        before, translations, angle, terms = self._evaluate(c)
+        positions = np.add.accumulate(before[:-1] * translations)  # after each element
+        rotation, end = before[-1], positions[-1]
+        # d/dc_j in the world: the piece's own translation changes and everything after it
+        # turns about its end at rate total_j
+        local = np.add.reduceat(terms * (1.0 + angle), self.starts)
+        world = before[1:-1:2] * local + self.turn * (end - positions[1::2])
+        body = world * rotation.conjugate()
+        return _planar_matrix(rotation, end), np.array([body.real, body.imag, self.turn.imag])
+
+
+def _planar_matrix(rotation, translation):
+    """SE(2) homogeneous matrix of a complex rotation e^{i theta} and translation x + iy."""
+    u, z = complex(rotation), complex(translation)
+    return np.array([[u.real, -u.imag, z.real], [u.imag, u.real, z.imag], [0.0, 0.0, 1.0]])

@@ -330,6 +330,33 @@ def test_stretch_model_rejects_repeated_pieces():
         StretchModel(trajectory, [1, 1])
 
 
+@pytest.mark.parametrize("name", ["car", "segway"])
+@pytest.mark.parametrize("seed", range(4))
+def test_planar_stretch_model_matches_stretched_and_matrix_path(name, seed):
+    """SE(2) evaluates the chain in complex numbers: same final pose as the stretched
+    trajectory, and same pose and Jacobian as the generic matrix path."""
+    rng = np.random.default_rng(60 + seed)
+    trajectory = random_trajectory(system_by_name(name, rng), rng, pieces=300,
+                                   duration=(0.05, 1.2))
+    n = trajectory.n_pieces
+    ends = [[0], [n - 1], [0, n - 1], []][seed]
+    middle = rng.choice(np.arange(1, n - 1), size=int(rng.integers(1, 8)), replace=False)
+    indices = rng.permutation(np.concatenate([middle, ends])).astype(int)  # unsorted
+    factors = rng.uniform(0.5, 2.0, size=len(indices))
+    model = StretchModel(trajectory, indices)
+    matrices = StretchModel(trajectory, indices)
+    matrices.planar = None
+    assert model.planar is not None
+    expected = trajectory.stretched(indices, factors).final_fibre.matrix()
+    np.testing.assert_allclose(model.final(factors), expected, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(trajectory.final_after_stretch(indices, factors), expected,
+                               rtol=0, atol=1e-11)
+    final, jacobian = model.final_and_jacobian(factors)
+    matrix_final, matrix_jacobian = matrices.final_and_jacobian(factors)
+    np.testing.assert_allclose(final, matrix_final, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(jacobian, matrix_jacobian, rtol=0, atol=1e-12)
+
+
 # --- dense states and editing ------------------------------------------------------------------
 def assert_same_state(system, fibre, base, other_fibre, other_base, tol=1e-9):
     pos, ang = errors(system, fibre, other_fibre)
