@@ -14,6 +14,20 @@ from scipy.spatial.transform import Rotation
 _SMALL = 1e-4  # below this angle (rad) the exp/log coefficients use Taylor series
 
 
+def _parts(a):
+    """The last-axis components of ``a`` (indexing: np.moveaxis is slow on small arrays)."""
+    a = np.asarray(a)
+    return tuple(a[..., i] for i in range(a.shape[-1]))
+
+
+def _pack(*parts):
+    """Stack same-shape components along a new last axis (np.stack is slow on small arrays)."""
+    out = np.empty(np.shape(parts[0]) + (len(parts),), dtype=np.result_type(*parts))
+    for i, part in enumerate(parts):
+        out[..., i] = part
+    return out
+
+
 def wrap_angle(theta):
     """Map angles to [-pi, pi)."""
     return (np.asarray(theta) + np.pi) % (2.0 * np.pi) - np.pi
@@ -102,22 +116,28 @@ class SE2:
     def __getitem__(self, index):
         return SE2(self.params[index])
 
+    def replaced(self, index, elements: SE2) -> SE2:
+        """A copy of this batch with the elements at ``index`` replaced."""
+        params = self.params.copy()
+        params[index] = elements.params
+        return SE2(params)
+
     def __len__(self):
         return self.params.shape[0]
 
     def compose(self, other: SE2) -> SE2:
-        x1, y1, t1 = np.moveaxis(self.params, -1, 0)
-        x2, y2, t2 = np.moveaxis(other.params, -1, 0)
+        x1, y1, t1 = _parts(self.params)
+        x2, y2, t2 = _parts(other.params)
         c, s = np.cos(t1), np.sin(t1)
-        return SE2(np.stack([x1 + c * x2 - s * y2, y1 + s * x2 + c * y2, t1 + t2], -1))
+        return SE2(_pack(x1 + c * x2 - s * y2, y1 + s * x2 + c * y2, t1 + t2))
 
     def __matmul__(self, other: SE2) -> SE2:
         return self.compose(other)
 
     def inverse(self) -> SE2:
-        x, y, t = np.moveaxis(self.params, -1, 0)
+        x, y, t = _parts(self.params)
         c, s = np.cos(t), np.sin(t)
-        return SE2(np.stack([-c * x - s * y, s * x - c * y, -t], -1))
+        return SE2(_pack(-c * x - s * y, s * x - c * y, -t))
 
     def act(self, points):
         """Apply to points ``(..., 2)``."""
@@ -126,21 +146,21 @@ class SE2:
 
     @classmethod
     def exp(cls, twist) -> SE2:
-        vx, vy, w = np.moveaxis(np.asarray(twist), -1, 0)
+        vx, vy, w = _parts(twist)
         a, b = _sin_over(w), _one_minus_cos_over2(w) * w
-        return cls(np.stack([a * vx - b * vy, b * vx + a * vy, w], -1))
+        return cls(_pack(a * vx - b * vy, b * vx + a * vy, w))
 
     def log(self):
         """Twist with the angle wrapped to [-pi, pi)."""
-        x, y, t = np.moveaxis(self.params, -1, 0)
+        x, y, t = _parts(self.params)
         w = wrap_angle(t)
         a, b = _sin_over(w), _one_minus_cos_over2(w) * w
         det = a * a + b * b
-        return np.stack([(a * x + b * y) / det, (-b * x + a * y) / det, w], -1)
+        return _pack((a * x + b * y) / det, (-b * x + a * y) / det, w)
 
     def adjoint(self):
         """Matrix ``Ad`` with ``Ad @ xi == vee(g hat(xi) g^-1)``."""
-        x, y, _ = np.moveaxis(self.params, -1, 0)
+        x, y, _ = _parts(self.params)
         ad = np.zeros(self.params.shape[:-1] + (3, 3))
         ad[..., :2, :2] = self.rotation()
         ad[..., 0, 2] = y
@@ -159,13 +179,13 @@ class SE2:
     @classmethod
     def cumulative(cls, elements: SE2) -> SE2:
         """Prefix products ``g_0, g_0 g_1, ..., g_0 ... g_{n-1}`` along axis 0 (closed form)."""
-        x, y, t = np.moveaxis(elements.params, -1, 0)
+        x, y, t = _parts(elements.params)
         heading = np.cumsum(t, axis=0)
         before = heading - t
         c, s = np.cos(before), np.sin(before)
         px = np.cumsum(c * x - s * y, axis=0)
         py = np.cumsum(s * x + c * y, axis=0)
-        return cls(np.stack([px, py, heading], -1))
+        return cls(_pack(px, py, heading))
 
     def distance(self, other: SE2):
         """(position error, orientation error) between two poses."""
@@ -177,7 +197,7 @@ def _cross(a, b):
     """Cross product over the last axis (np.cross is slow on small arrays)."""
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], -1)
+    return _pack(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
 
 
 def _hat3(w):
@@ -258,6 +278,12 @@ class SE3:
 
     def __getitem__(self, index):
         return SE3(self.rotation[index], self.translation[index])
+
+    def replaced(self, index, elements: SE3) -> SE3:
+        """A copy of this batch with the elements at ``index`` replaced."""
+        rotation, translation = self.rotation.copy(), self.translation.copy()
+        rotation[index], translation[index] = elements.rotation, elements.translation
+        return SE3(rotation, translation)
 
     def __len__(self):
         return self.rotation.shape[0]

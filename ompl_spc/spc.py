@@ -18,6 +18,7 @@ The result is verified by re-integrating the whole output before it is called a 
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -154,12 +155,12 @@ class GoalError:
 
     def errors(self, r):
         """(position error, orientation error) of a residual."""
-        return float(np.linalg.norm(r[:self.npos])), float(np.linalg.norm(r[self.npos:]))
+        return math.hypot(*r[:self.npos]), math.hypot(*r[self.npos:])
 
 
 def so3_right_jacobian_inverse(phi):
     """J_r^-1(phi): d log(R exp(w)) / dw at w = 0 (closed form)."""
-    theta = float(np.linalg.norm(phi))
+    theta = math.hypot(*phi)
     k = np.array([[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]])
     if theta < 1e-6:
         return np.eye(3) + 0.5 * k + (k @ k) / 12.0
@@ -168,7 +169,7 @@ def so3_right_jacobian_inverse(phi):
 
 
 def _distance(r):
-    return float(np.linalg.norm(r))
+    return math.hypot(*r)  # np.linalg.norm costs more than the rest on 3 to 6 entries
 
 
 # --- candidates, Jacobian and selection ----------------------------------------------
@@ -186,32 +187,43 @@ def candidate_columns(trajectory: Trajectory, error: GoalError):
 
 
 def rank_selections(columns, candidates, dim, draws, rng):
-    """Distinct random selections of ``dim`` candidates, best condition number first."""
+    """Distinct random selections of ``dim`` candidates (rows), best condition number first."""
     m = len(candidates)
     if m < dim:
-        return [], []
+        return np.zeros((0, dim), np.int64), np.zeros(0)
     if m < 4 * dim:
         picks = np.argsort(rng.random((draws, m)), axis=1)[:, :dim]
     else:  # cheap for long paths: draw with replacement, drop the rare repeats
         picks = rng.integers(0, m, size=(draws, dim))
     picks = np.sort(picks, axis=1)
-    picks = np.unique(picks[np.all(np.diff(picks, axis=1) > 0, axis=1)], axis=0)
+    picks = picks[np.all(np.diff(picks, axis=1) > 0, axis=1)]
     mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, dim, dim)
     with np.errstate(all="ignore"):
-        conds = np.linalg.cond(mats)
+        conds = np.linalg.cond(mats, "fro")  # within a factor dim of the 2-norm's, 3x cheaper
     conds = np.where(np.isfinite(conds), conds, np.inf)
-    order = np.argsort(conds)
-    return [candidates[picks[i]] for i in order], conds[order]
+    order = np.lexsort((*picks.T[::-1], conds))  # by condition; repeated draws side by side
+    picks, conds = picks[order], conds[order]
+    first = np.concatenate([[True], np.any(picks[1:] != picks[:-1], axis=1)])
+    return candidates[picks[first]], conds[first]
 
 
 # --- solvers --------------------------------------------------------------------------
 def _step_to_bounds(c, step, low, high):
     """Largest fraction (<= 1) of ``step`` that keeps c strictly inside (low, high)."""
-    alpha = 1.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        down = np.where(step < 0, 0.95 * (low - c) / step, np.inf)
-        up = np.where(step > 0, 0.95 * (high - c) / step, np.inf)
-    return min(alpha, float(np.min(down, initial=np.inf)), float(np.min(up, initial=np.inf)))
+    down, up = step < 0, step > 0
+    return min(1.0, float(np.min(0.95 * (low - c)[down] / step[down], initial=np.inf)),
+               float(np.min(0.95 * (high - c)[up] / step[up], initial=np.inf)))
+
+
+def _gauss_newton_step(jac, r):
+    """Newton's step when ``jac`` is square and regular (a plain solve, the usual case), else
+    the minimum-norm least-squares step."""
+    if jac.shape[0] == jac.shape[1]:
+        try:
+            return np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.lstsq(jac, -r, rcond=None)[0]
 
 
 def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_iter=30, c0=None,
@@ -239,7 +251,7 @@ def solve_newton(model: StretchModel, error: GoalError, low, high, stop, max_ite
         jac = error.jacobian(final, body, r)
         free = (c > low * 1.0001) & (c < high * 0.9999)
         step = np.zeros_like(c)
-        step[free] = np.linalg.lstsq(jac[:, free], -r, rcond=None)[0]
+        step[free] = _gauss_newton_step(jac[:, free], r)
         norm = np.max(np.abs(step), initial=0.0)
         if norm == 0.0:
             break
@@ -403,7 +415,7 @@ def stretch_towards(trajectory: Trajectory, goal, tolerance, options: SPCOptions
         low_all = np.maximum(current.min_stretch(), 1e-3)
         columns = candidate_columns(current, error)
         selections, conds = rank_selections(columns, candidates, dim, options.selections, rng)
-        usable = [s for s, k in zip(selections, conds) if k < MAX_CONDITION]
+        usable = selections[conds < MAX_CONDITION]
         best = None
         for selection in usable[:options.retries]:
             model = StretchModel(current, selection)

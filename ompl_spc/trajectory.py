@@ -113,14 +113,28 @@ class Trajectory:
 
     # --- derived trajectories ----------------------------------------------------------
     def stretched(self, indices, factors) -> Trajectory:
-        """Pieces ``indices`` stretched by ``factors`` (controls / c, duration * c)."""
+        """Distinct pieces ``indices`` stretched by ``factors`` (controls / c, duration * c).
+
+        Only the stretched pieces are integrated again (eq. 8): the base knots, which
+        stretching keeps, and the other pieces' cached transforms and stretch derivatives
+        carry over.  A piece stretched by c is this piece at c, so d/dc' = c d/dc there.
+        """
         indices = np.asarray(indices, dtype=np.int64)
         factors = np.asarray(factors, dtype=float)
         controls = self.controls.copy()
         durations = self.durations.copy()
         controls[indices] /= factors[:, None]
         durations[indices] *= factors
-        return replace(self, controls=controls, durations=durations)
+        out = replace(self, controls=controls, durations=durations)
+        cache, known = out.__dict__, self.__dict__  # where cached_property keeps its values
+        cache["base_knots"] = self.base_knots
+        if "transforms" in known or "stretch_twists" in known:
+            moved, twists = self.prepared.take(indices).transforms(factors, derivative=True)
+            cache["transforms"] = self.transforms.replaced(indices, moved)
+            if "stretch_twists" in known:
+                cache["stretch_twists"] = self.stretch_twists.copy()
+                cache["stretch_twists"][indices] = factors[:, None] * twists
+        return out
 
     def split(self, index: int, first_duration: float) -> Trajectory:
         """Piece ``index`` cut in two at ``first_duration`` (both keep its control)."""
