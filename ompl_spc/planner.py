@@ -238,7 +238,8 @@ class RRTCorrect(ob.Planner):
             return None
         self.corrections += 1
         options = SPCOptions(progress=self.progress, alpha=self.alpha,
-                             seed=int(rng.integers(2**31)), last_resort=False)
+                             seed=int(rng.integers(2**31)), last_resort=False, restarts=0,
+                             restretch_share=0.0)  # samples need not be reached: no search
         budget = Budget(self.correction_time, self.correction_iterations)
         corrected, _, _, _ = correct_in_scene(extended, sample, tolerance, options, rng, budget,
                                               self.scene, extended)

@@ -49,7 +49,7 @@ class SPCOptions:
     last_resort: bool = True  # then scipy's least squares (slow on long paths: planners skip it)
     alpha: float = 0.5  # Algorithm 2: intermediate goals pulled back by alpha^n (paper: 1/2)
     restarts: int = 3  # with obstacles: Algorithm 2 runs again from the start when one fails
-    avoidance_share: float = 0.25  # of the budget for Algorithm 2; then random re-stretchings
+    restretch_share: float = 0.75  # of the budget after Algorithm 2 for random re-stretchings
     seed: int = 0
 
     def __post_init__(self):
@@ -516,7 +516,8 @@ def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOption
                      scene, original: Trajectory):
     """SPC without obstacles first, kept when it is collision free and reaches the goal (the
     cheap common case); otherwise SPC with obstacles (Algorithm 2) on part of the budget, then
-    free SPC from random re-stretchings of the path until one is collision free.  Unverified."""
+    (``restretch_share`` > 0) free SPC from random re-stretchings of the path until one is
+    collision free.  Unverified."""
     from .avoidance import correct_with_obstacles
 
     def usable(output):
@@ -527,9 +528,9 @@ def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOption
     if usable(output):
         return output, passes, message, stretched
     output, passes, message = correct_with_obstacles(
-        trajectory, goal, tolerance, options, rng, budget.portion(options.avoidance_share),
+        trajectory, goal, tolerance, options, rng, budget.portion(1.0 - options.restretch_share),
         scene, original)
-    if usable(output) or budget.exhausted():
+    if usable(output) or options.restretch_share == 0 or budget.exhausted():
         return output, passes, message, []
     restarted = restretch_to_goal(trajectory, goal, tolerance, options, rng, budget, usable)
     return (output, passes, message, []) if restarted is None else (restarted, 1, "", [])

@@ -1,0 +1,95 @@
+"""Accuracy of `ompl-spc simulate` and of the OMPL propagator against an independent reference.
+
+Runs the command line on a JSON Lines file of trajectories (default: the public
+``simulate.jsonl``), then pushes every piece of every trajectory through the propagator of
+``load_problem(...).simple_setup()``, and compares each state at every piece boundary with
+the test suite's reference (scipy DOP853, rtol 1e-12, on the SPEC equations, piece by
+piece).  Prints the worst position, orientation and base errors per system.
+
+    python benchmarks/accuracy.py [FILE.jsonl]
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # the reference integrator lives with the tests
+
+from ompl_spc.io import parse_state, parse_trajectory  # noqa: E402
+from ompl_spc.ompl_adapters import fibre_base_to_state, state_to_fibre_base  # noqa: E402
+from ompl_spc.problem import load_problem  # noqa: E402
+from tests.test_integration import reference_knots  # noqa: E402
+
+SHARED = ROOT.parent / "shared" / "problems"
+
+
+def worst(system, fibres, bases, ref_fibres, ref_bases):
+    """(position, orientation, base) worst errors over matching states."""
+    pos, ori = system.group.distance(fibres, ref_fibres)
+    return float(np.max(pos)), float(np.max(ori)), float(np.abs(bases - ref_bases).max())
+
+
+def command_line_states(path):
+    """Every line's states from `ompl-spc simulate`, as (fibre batch, base) per trajectory."""
+    out = subprocess.run([sys.executable, "-m", "ompl_spc.cli", "simulate", str(path)],
+                         capture_output=True, text=True, check=True).stdout
+    return [json.loads(line)["states"] for line in out.splitlines()]
+
+
+def propagated(trajectory):
+    """States at the piece boundaries from the OMPL propagator, one call per piece."""
+    system = trajectory.system
+    problem = load_problem({"system": system.name, "params": system.params_json(),
+                            "start": system.state_json(trajectory.start_fibre,
+                                                       trajectory.start_base),
+                            "goal": system.state_json(trajectory.start_fibre,
+                                                      trajectory.start_base)})
+    si = problem.simple_setup().getSpaceInformation()
+    state, result, control = si.allocState(), si.allocState(), si.allocControl()
+    fibre_base_to_state(system, trajectory.start_fibre, trajectory.start_base, state)
+    fibres, bases = [trajectory.start_fibre], [trajectory.start_base]
+    for u, duration in zip(trajectory.controls, trajectory.durations):
+        control[0], control[1] = float(u[0]), float(u[1])
+        si.setPropagationStepSize(float(duration))  # one step of exactly this duration
+        si.propagate(state, control, 1, result)
+        fibre, base = state_to_fibre_base(system, result)
+        fibres.append(fibre)
+        bases.append(base)
+        fibre_base_to_state(system, fibre, base, state)
+    return fibres, np.array(bases)
+
+
+def main(argv=None):
+    path = Path((argv or sys.argv[1:] or [SHARED / "simulate.jsonl"])[0])
+    records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    cli_states = command_line_states(path)
+    table = defaultdict(lambda: np.zeros((2, 3)))
+    for record, states in zip(records, cli_states, strict=True):
+        trajectory = parse_trajectory(record)
+        system = trajectory.system
+        ref_fibres, ref_bases = reference_knots(system, trajectory.start_fibre,
+                                                trajectory.start_base, trajectory.controls,
+                                                trajectory.durations)
+        cli = [parse_state(system, s, "state") for s in states]
+        for row, (fibres, bases) in enumerate([([f for f, _ in cli], [b for _, b in cli]),
+                                               propagated(trajectory)]):
+            errors = [worst(system, f, np.asarray(b), g, np.asarray(h))
+                      for f, b, g, h in zip(fibres, bases, ref_fibres, ref_bases, strict=True)]
+            table[system.name][row] = np.maximum(table[system.name][row], np.max(errors, axis=0))
+    print(f"{path.name}: {len(records)} trajectories; worst error at any piece boundary "
+          "against DOP853 (rtol 1e-12)\n")
+    print(f"{'system':8s} {'path':22s} {'position m':>11s} {'angle rad':>11s} {'base':>11s}")
+    for name, rows in table.items():
+        for label, (p, o, b) in zip(("ompl-spc simulate", "OMPL propagator"), rows):
+            print(f"{name:8s} {label:22s} {p:11.2e} {o:11.2e} {b:11.2e}")
+
+
+if __name__ == "__main__":
+    main()
