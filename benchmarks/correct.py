@@ -6,7 +6,7 @@ Jacobian), re-integrating the whole trajectory for every evaluation.  All method
 this one process on the same problems; the script prints ratios against the baseline and
 the cost of correcting 10-, 100- and 1000-piece trajectories.
 
-    python benchmarks/correct.py [--problems FILE.jsonl ...] [--limit N]
+    python benchmarks/correct.py [--problems FILE.jsonl ...] [--limit N] [--generated N]
 """
 
 from __future__ import annotations
@@ -98,12 +98,34 @@ def scaling(repeat=5):
     print(f"  1000-piece / 10-piece cost: {medians[1000] / medians[10]:.2f}x")
 
 
+def harder(count):
+    """Generated problems harder than the public set: 6-20 pieces of 0.2-1 s, 1-6 of them
+    stretched by 0.3-3 (SPC is not told which); Newton only."""
+    print(f"\ngenerated harder problems ({count} per system; 1-6 pieces stretched by 0.3-3)")
+    for name in ("car", "segway", "needle"):
+        runs = []
+        for seed in range(count):
+            rng = np.random.default_rng([seed, 77])
+            system = system_by_name(name, rng)
+            trajectory = random_trajectory(system, rng, pieces=int(rng.integers(6, 21)),
+                                           duration=(0.2, 1.0))
+            goal, _, _ = perturbed_goal(trajectory, rng, count=int(rng.integers(1, 7)),
+                                        factors=(0.3, 3.0))
+            result = correct(trajectory, goal, 1e-3)
+            runs.append((result.success, result.time_s))
+        times = np.array([t for _, t in runs]) * 1e3
+        print(f"  {name:8s} success {100 * np.mean([s for s, _ in runs]):5.1f}%  median "
+              f"{np.median(times):7.2f} ms  p90 {np.percentile(times, 90):7.2f} ms")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--problems", nargs="*", type=Path,
                         default=[SHARED / "correct_free.jsonl"])
     parser.add_argument("--limit", type=int, default=None, help="problems per file")
     parser.add_argument("--no-baseline", action="store_true")
+    parser.add_argument("--generated", type=int, default=0, metavar="N",
+                        help="also N generated harder problems per system")
     args = parser.parse_args()
     for path in args.problems:
         lines = path.read_text().splitlines()[:args.limit]
@@ -115,6 +137,8 @@ def main():
         print(f"\n{path.name}: {len(problems)} problems")
         table(problems, methods)
     scaling()
+    if args.generated:
+        harder(args.generated)
 
 
 if __name__ == "__main__":
