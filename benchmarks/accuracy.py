@@ -46,16 +46,18 @@ def command_line_states(path):
 def propagated(trajectory):
     """States at the piece boundaries from the OMPL propagator, one call per piece."""
     system = trajectory.system
+    start = system.state_json(trajectory.start_fibre, trajectory.start_base)
     problem = load_problem({"system": system.name, "params": system.params_json(),
-                            "start": system.state_json(trajectory.start_fibre,
-                                                       trajectory.start_base),
-                            "goal": system.state_json(trajectory.start_fibre,
-                                                      trajectory.start_base)})
+                            "start": start, "goal": start})  # the goal is not used here
     si = problem.simple_setup().getSpaceInformation()
     state, result, control = si.allocState(), si.allocState(), si.allocControl()
     fibre_base_to_state(system, trajectory.start_fibre, trajectory.start_base, state)
     fibres, bases = [trajectory.start_fibre], [trajectory.start_base]
     for u, duration in zip(trajectory.controls, trajectory.durations):
+        if duration == 0:  # OMPL does not step by zero: the state stays
+            fibres.append(fibres[-1])
+            bases.append(bases[-1])
+            continue
         control[0], control[1] = float(u[0]), float(u[1])
         si.setPropagationStepSize(float(duration))  # one step of exactly this duration
         si.propagate(state, control, 1, result)

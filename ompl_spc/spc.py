@@ -17,7 +17,6 @@ The result is verified by re-integrating the whole output before it is called a 
 
 from __future__ import annotations
 
-import itertools
 import math
 import time
 from dataclasses import dataclass, field, replace
@@ -49,12 +48,19 @@ class SPCOptions:
     last_resort: bool = True  # then scipy's least squares (slow on long paths: planners skip it)
     alpha: float = 0.5  # Algorithm 2: intermediate goals pulled back by alpha^n (paper: 1/2)
     restarts: int = 3  # with obstacles: Algorithm 2 runs again from the start when one fails
-    restretch_share: float = 0.75  # of the budget after Algorithm 2 for random re-stretchings
+    # with obstacles, of the budget left after the free attempt: Algorithm 2 gets
+    # 1 - restretch_share, random re-stretchings (at most restretch_trials) the rest
+    restretch_share: float = 0.75
+    restretch_trials: int = 100
     seed: int = 0
 
     def __post_init__(self):
         if self.method not in METHODS:
             raise ValueError(f"method must be one of {METHODS}, got {self.method!r}")
+        if not 0.0 <= self.restretch_share <= 1.0:
+            raise ValueError(f"restretch_share must be in [0, 1], got {self.restretch_share!r}")
+        if self.restarts < 0 or self.restretch_trials < 0:
+            raise ValueError("restarts and restretch_trials must be >= 0")
 
 
 class Budget:
@@ -74,7 +80,8 @@ class Budget:
 
     def portion(self, fraction: float) -> Budget:
         """A budget for ``fraction`` of what is left here; its spending counts here too."""
-        part = Budget(fraction * max(0.0, self.deadline - time.perf_counter()),
+        left = max(0.0, self.deadline - time.perf_counter())
+        part = Budget(fraction * left if fraction > 0 else 0.0,
                       None if self.iterations is None
                       else int(fraction * max(0, self.iterations - self.used)))
         part.parent = self
@@ -203,7 +210,8 @@ def rank_selections(columns, candidates, dim, draws, rng):
     conds = np.where(np.isfinite(conds), conds, np.inf)
     order = np.lexsort((*picks.T[::-1], conds))  # by condition; repeated draws side by side
     picks, conds = picks[order], conds[order]
-    first = np.concatenate([[True], np.any(picks[1:] != picks[:-1], axis=1)])
+    first = np.ones(len(picks), dtype=bool)
+    first[1:] = np.any(picks[1:] != picks[:-1], axis=1)
     return candidates[picks[first]], conds[first]
 
 
@@ -530,30 +538,33 @@ def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOption
     output, passes, message = correct_with_obstacles(
         trajectory, goal, tolerance, options, rng, budget.portion(1.0 - options.restretch_share),
         scene, original)
-    if usable(output) or options.restretch_share == 0 or budget.exhausted():
+    if (options.restretch_share == 0 or budget.exhausted()
+            or not bool(np.all(scene.valid(trajectory.start_fibre))) or usable(output)):
         return output, passes, message, []
-    restarted = restretch_to_goal(trajectory, goal, tolerance, options, rng, budget, usable)
-    return (output, passes, message, []) if restarted is None else (restarted, 1, "", [])
+    resampled = restretch_to_goal(trajectory, goal, tolerance, options, rng, budget, usable)
+    return (output, passes, message, []) if resampled is None else (*resampled, "", [])
 
 
 def restretch_to_goal(trajectory: Trajectory, goal, tolerance, options: SPCOptions, rng, budget,
                       accept):
     """Free SPC from randomly stretched copies of ``trajectory`` (same base curve) until
     ``accept`` takes an output: a sampling search over the stretch factors, for the paths
-    whose projected obstacles Algorithm 2 does not get round.  None when the budget ends."""
+    whose projected obstacles Algorithm 2 does not get round.  (output, passes), or None
+    after ``options.restretch_trials`` trials or when the budget ends."""
     low = np.maximum(trajectory.min_stretch(), 1e-3) * (1.0 + 1e-9)
     every = np.arange(trajectory.n_pieces)
     quick = replace(options, last_resort=False)
-    for trial in itertools.count():
+    for trial in range(options.restretch_trials):
         if budget.exhausted():
             return None
         spread = RESTRETCH_SPREADS[trial % len(RESTRETCH_SPREADS)]
         factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low,
                           options.max_stretch)
-        output = stretch_to_goal(trajectory.stretched(every, factors), goal, tolerance, quick,
-                                 rng, budget)[0]
+        output, passes, _, _ = stretch_to_goal(trajectory.stretched(every, factors), goal,
+                                               tolerance, quick, rng, budget)
         if accept(output):
-            return output
+            return output, passes
+    return None
 
 
 def correct(trajectory: Trajectory, goal, tolerance=1e-3, options: SPCOptions = SPCOptions(),

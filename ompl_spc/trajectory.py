@@ -127,11 +127,13 @@ class Trajectory:
         durations[indices] *= factors
         out = replace(self, controls=controls, durations=durations)
         cache, known = out.__dict__, self.__dict__  # where cached_property keeps its values
-        cache["base_knots"] = self.base_knots
-        if "transforms" in known or "stretch_twists" in known:
-            moved, twists = self.prepared.take(indices).transforms(factors, derivative=True)
-            cache["transforms"] = self.transforms.replaced(indices, moved)
-            if "stretch_twists" in known:
+        cache["base_knots"] = self.base_knots  # shared, never written in place
+        if len(indices) and ("transforms" in known or "stretch_twists" in known):
+            derivative = "stretch_twists" in known
+            moved, twists = self.prepared.take(indices).transforms(factors, derivative)
+            if "transforms" in known:
+                cache["transforms"] = self.transforms.replaced(indices, moved)
+            if derivative:
                 cache["stretch_twists"] = self.stretch_twists.copy()
                 cache["stretch_twists"][indices] = factors[:, None] * twists
         return out

@@ -72,13 +72,17 @@ def test_restretching_returns_only_what_it_accepts():
         seen.append(output)
         return len(seen) == 3
 
-    output = restretch_to_goal(v, goal, 1e-3, SPCOptions(), np.random.default_rng(1),
-                               Budget(5.0), accept)
+    output, _ = restretch_to_goal(v, goal, 1e-3, SPCOptions(), np.random.default_rng(1),
+                                  Budget(5.0), accept)
     assert output is seen[-1] and len(seen) == 3
     assert same_base_curve(v, output)  # random stretches keep the base curve
     assert len({tuple(np.round(t.durations, 12)) for t in seen}) == 3  # different samples
     assert restretch_to_goal(v, goal, 1e-3, SPCOptions(), np.random.default_rng(1),
                              Budget(5.0, iterations=0), accept) is None
+    calls = []
+    never = restretch_to_goal(v, goal, 1e-3, SPCOptions(restretch_trials=3),
+                              np.random.default_rng(1), Budget(), lambda o: calls.append(o))
+    assert never is None and len(calls) == 3  # bounded by trials without a deadline
 
 
 def test_start_in_collision_fails_with_reason():

@@ -446,3 +446,28 @@ def test_needle_piece_with_reversing_turn_rate():
     dist = float(travel(base0[0][0], controls[0][0], durations[0]))
     pos, ang = errors(system, g, ref)
     assert pos <= PIECE_TOL * dist and ang <= PIECE_TOL * dist, (substeps, pos, ang, dist)
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("cached", [("transforms",), ("stretch_twists",),
+                                    ("transforms", "stretch_twists"), ()])
+def test_stretched_caches_match_a_fresh_trajectory(name, cached):
+    """Caches carried over by ``stretched`` equal those of the same pieces built afresh."""
+    rng = np.random.default_rng(71)
+    system = system_by_name(name, rng)
+    drawn = random_trajectory(system, rng, pieces=12, duration=(0.05, 1.2))
+    durations = drawn.durations.copy()
+    durations[4] = 0.0  # a zero-duration piece among the stretched ones
+    trajectory = Trajectory.create(system, drawn.start_fibre, drawn.start_base, drawn.controls,
+                                   durations)
+    for attribute in cached:
+        getattr(trajectory, attribute)
+    indices = np.array([4, 0, 7, 11])
+    out = trajectory.stretched(indices, stretch_factors(system, trajectory.controls[indices], rng))
+    fresh = Trajectory(system, out.start_fibre, out.start_base, out.controls, out.durations,
+                       out.substeps)
+    np.testing.assert_allclose(out.base_knots, fresh.base_knots, atol=1e-12)
+    np.testing.assert_allclose(out.knots.matrix(), fresh.knots.matrix(), atol=1e-12)
+    np.testing.assert_allclose(out.stretch_twists, fresh.stretch_twists, atol=1e-12)
+    again = out.stretched(np.array([], dtype=np.int64), np.array([]))  # nothing stretched
+    np.testing.assert_allclose(again.knots.matrix(), fresh.knots.matrix(), atol=1e-12)

@@ -11,6 +11,7 @@ from ompl_spc.spc import (
     SPCOptions,
     candidate_columns,
     correct,
+    rank_selections,
     same_base_curve,
 )
 from ompl_spc.trajectory import Trajectory
@@ -145,3 +146,31 @@ def test_long_trajectory_costs_like_a_short_one():
 def test_invalid_method_is_rejected():
     with pytest.raises(ValueError, match="method"):
         SPCOptions(method="magic")
+
+
+def test_rank_selections_with_few_or_no_draws():
+    trajectory, goal = make_problem("car", 5, pieces=40)
+    columns = candidate_columns(trajectory, GoalError(trajectory.group, goal))
+    candidates = np.arange(trajectory.n_pieces)
+    for draws in (0, 1, 2):
+        selections, conds = rank_selections(columns, candidates, 3, draws,
+                                            np.random.default_rng(draws))
+        assert selections.shape[1] == 3 and len(selections) == len(conds) <= draws
+        assert np.all(np.diff(conds) >= 0)
+    selections, _ = rank_selections(columns, candidates, 3, 500, np.random.default_rng(0))
+    assert len({tuple(s) for s in selections}) == len(selections)  # no repeats
+    assert np.all(np.diff(selections, axis=1) > 0)  # distinct pieces, sorted
+
+
+def test_small_selection_counts_never_raise():
+    trajectory, goal = make_problem("car", 6, pieces=6)
+    for seed in range(10):
+        result = correct(trajectory, goal, 1e-3, SPCOptions(selections=1, seed=seed))
+        assert result.success or result.message
+
+
+@pytest.mark.parametrize("field, value", [("restretch_share", 1.5), ("restretch_share", -0.1),
+                                          ("restarts", -1), ("restretch_trials", -2)])
+def test_invalid_obstacle_options_are_rejected(field, value):
+    with pytest.raises(ValueError, match=field):
+        SPCOptions(**{field: value})
