@@ -161,12 +161,11 @@ def correct_with_obstacles(trajectory: Trajectory, goal, tolerance, options: SPC
                            budget: Budget, scene, original: Trajectory):
     """Algorithm 2, repeated while a round cuts the distance to the goal by ``progress``.
 
-    Returns (output trajectory, rounds, message); the caller verifies the output.
+    Returns (output trajectory, rounds, message); the caller checks that the start is free
+    and verifies the output.
     """
     error = GoalError(trajectory.group, goal)
     start = Plan.matching(trajectory, original)
-    if not bool(np.all(scene.valid(trajectory.start_fibre))):
-        return trajectory, 0, "the start state is in collision"
     best, best_dist, rounds, message = None, np.inf, 0, ""
     plan, restarts = start, 0
     while rounds < options.max_passes and not budget.exhausted():

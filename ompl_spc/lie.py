@@ -195,8 +195,8 @@ class SE2:
 
 def _cross(a, b):
     """Cross product over the last axis (np.cross is slow on small arrays)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    a0, a1, a2 = _parts(a)
+    b0, b1, b2 = _parts(b)
     return _pack(a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0)
 
 

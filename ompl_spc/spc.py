@@ -531,6 +531,8 @@ def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOption
     def usable(output):
         return verify(trajectory, output, goal, tolerance)[0] and scene.trajectory_valid(output)
 
+    if not bool(np.all(scene.valid(trajectory.start_fibre))):
+        return trajectory, 0, "the start state is in collision", []
     output, passes, message, stretched = stretch_to_goal(trajectory, goal, tolerance, options,
                                                          rng, budget)
     if usable(output):
@@ -538,8 +540,7 @@ def correct_in_scene(trajectory: Trajectory, goal, tolerance, options: SPCOption
     output, passes, message = correct_with_obstacles(
         trajectory, goal, tolerance, options, rng, budget.portion(1.0 - options.restretch_share),
         scene, original)
-    if (options.restretch_share == 0 or budget.exhausted()
-            or not bool(np.all(scene.valid(trajectory.start_fibre))) or usable(output)):
+    if options.restretch_share == 0 or budget.exhausted() or usable(output):
         return output, passes, message, []
     resampled = restretch_to_goal(trajectory, goal, tolerance, options, rng, budget, usable)
     return (output, passes, message, []) if resampled is None else (*resampled, "", [])

@@ -118,6 +118,8 @@ class Trajectory:
         Only the stretched pieces are integrated again (eq. 8): the base knots, which
         stretching keeps, and the other pieces' cached transforms and stretch derivatives
         carry over.  A piece stretched by c is this piece at c, so d/dc' = c d/dc there.
+        With every piece stretched nothing but the base knots carries over: integrating
+        afresh, when needed, costs no more.
         """
         indices = np.asarray(indices, dtype=np.int64)
         factors = np.asarray(factors, dtype=float)
@@ -128,7 +130,8 @@ class Trajectory:
         out = replace(self, controls=controls, durations=durations)
         cache, known = out.__dict__, self.__dict__  # where cached_property keeps its values
         cache["base_knots"] = self.base_knots  # shared, never written in place
-        if len(indices) and ("transforms" in known or "stretch_twists" in known):
+        if (0 < len(indices) < self.n_pieces
+                and ("transforms" in known or "stretch_twists" in known)):
             derivative = "stretch_twists" in known
             moved, twists = self.prepared.take(indices).transforms(factors, derivative)
             if "transforms" in known:
