@@ -1,6 +1,6 @@
 """Accuracy of `ompl-spc simulate` and of the OMPL propagator against an independent reference.
 
-Runs the command line on a JSON Lines file of trajectories (default: the public
+Runs the command line on a JSON Lines file of trajectories (default: the example
 ``simulate.jsonl``), then pushes every piece of every trajectory through the propagator of
 ``load_problem(...).simple_setup()``, and compares each state at every piece boundary with
 the test suite's reference (scipy DOP853, rtol 1e-12, on the SPEC equations, piece by
@@ -22,12 +22,17 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # the reference integrator lives with the tests
 
-from ompl_spc.io import parse_state, parse_trajectory  # noqa: E402
-from ompl_spc.ompl_adapters import fibre_base_to_state, state_to_fibre_base  # noqa: E402
-from ompl_spc.problem import load_problem  # noqa: E402
+from ompl_spc.app.formats import (  # noqa: E402
+    load_problem,
+    params_json,
+    parse_state,
+    parse_trajectory,
+    state_json,
+)
+from ompl_spc.bridge.spaces import fibre_base_to_state, state_to_fibre_base  # noqa: E402
 from tests.test_integration import reference_knots  # noqa: E402
 
-SHARED = ROOT.parent / "shared" / "problems"
+EXAMPLES = ROOT / "examples"
 
 
 def worst(system, fibres, bases, ref_fibres, ref_bases):
@@ -38,7 +43,7 @@ def worst(system, fibres, bases, ref_fibres, ref_bases):
 
 def command_line_states(path):
     """Every line's states from `ompl-spc simulate`, as (fibre batch, base) per trajectory."""
-    out = subprocess.run([sys.executable, "-m", "ompl_spc.cli", "simulate", str(path)],
+    out = subprocess.run([sys.executable, "-m", "ompl_spc", "simulate", str(path)],
                          capture_output=True, text=True, check=True).stdout
     return [json.loads(line)["states"] for line in out.splitlines()]
 
@@ -46,8 +51,8 @@ def command_line_states(path):
 def propagated(trajectory):
     """States at the piece boundaries from the OMPL propagator, one call per piece."""
     system = trajectory.system
-    start = system.state_json(trajectory.start_fibre, trajectory.start_base)
-    problem = load_problem({"system": system.name, "params": system.params_json(),
+    start = state_json(system, trajectory.start_fibre, trajectory.start_base)
+    problem = load_problem({"system": system.name, "params": params_json(system),
                             "start": start, "goal": start})  # the goal is not used here
     si = problem.simple_setup().getSpaceInformation()
     state, result, control = si.allocState(), si.allocState(), si.allocControl()
@@ -69,7 +74,7 @@ def propagated(trajectory):
 
 
 def main(argv=None):
-    path = Path((argv or sys.argv[1:] or [SHARED / "simulate.jsonl"])[0])
+    path = Path((argv or sys.argv[1:] or [EXAMPLES / "simulate.jsonl"])[0])
     records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     cli_states = command_line_states(path)
     table = defaultdict(lambda: np.zeros((2, 3)))

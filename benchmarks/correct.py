@@ -7,6 +7,8 @@ this one process on the same problems; the script prints ratios against the base
 the cost of correcting 10-, 100- and 1000-piece trajectories.
 
     python benchmarks/correct.py [--problems FILE.jsonl ...] [--limit N] [--generated N]
+
+By default the example problems of ``examples/`` (free and with obstacles).
 """
 
 from __future__ import annotations
@@ -20,18 +22,19 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ompl_spc.generate import perturbed_goal, random_trajectory, system_by_name
-from ompl_spc.io import parse_correction_problem
-from ompl_spc.spc import GoalError, SPCOptions, correct, verify
-from ompl_spc.trajectory import Trajectory
+from ompl_spc.app.formats import parse_correction_problem
+from ompl_spc.app.generate import perturbed_goal, random_trajectory, system_by_name
+from ompl_spc.core.trajectory import Trajectory
+from ompl_spc.correction import CorrectionOptions, SolverOptions, correct, verify
+from ompl_spc.correction.residual import GoalResidual
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "problems"
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def shooting_baseline(trajectory, goal, tolerance):
     """Least squares over all stretch factors, full re-integration per evaluation."""
     start = time.perf_counter()
-    error = GoalError(trajectory.group, goal)
+    error = GoalResidual.of(goal)
     low = np.maximum(trajectory.min_stretch(), 1e-3)
 
     def simulate(c):
@@ -45,15 +48,15 @@ def shooting_baseline(trajectory, goal, tolerance):
     x0 = np.clip(np.ones(trajectory.n_pieces), low * 1.0001, 10.0)
     fit = least_squares(residual, x0, bounds=(low, 10.0), method="trf", xtol=1e-12,
                         ftol=1e-12, gtol=1e-12, max_nfev=200)
-    ok = verify(trajectory, simulate(fit.x), goal, tolerance)[0]
+    ok = verify(trajectory, simulate(fit.x), goal, tolerance).ok
     return ok, time.perf_counter() - start
 
 
 def run_spc(method):
     def run(problem):
-        result = correct(problem.trajectory, problem.goal_fibre, problem.tolerance,
-                         SPCOptions(method=method), scene=problem.scene,
-                         original=problem.original)
+        result = correct(problem.trajectory, problem.goal, problem.tolerance,
+                         options=CorrectionOptions(SolverOptions(method=method)),
+                         scene=problem.scene, original=problem.original)
         return result.success, result.time_s
     return run
 
@@ -99,7 +102,7 @@ def scaling(repeat=5):
 
 
 def harder(count):
-    """Generated problems harder than the public set: 6-20 pieces of 0.2-1 s, 1-6 of them
+    """Generated problems harder than the example set: 6-20 pieces of 0.2-1 s, 1-6 of them
     stretched by 0.3-3 (SPC is not told which); Newton only."""
     print(f"\ngenerated harder problems ({count} per system; 1-6 pieces stretched by 0.3-3)")
     for name in ("car", "segway", "needle"):
@@ -121,7 +124,8 @@ def harder(count):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--problems", nargs="*", type=Path,
-                        default=[SHARED / "correct_free.jsonl"])
+                        default=[EXAMPLES / "correct_free.jsonl",
+                                 EXAMPLES / "correct_obstacles.jsonl"])
     parser.add_argument("--limit", type=int, default=None, help="problems per file")
     parser.add_argument("--no-baseline", action="store_true")
     parser.add_argument("--generated", type=int, default=0, metavar="N",
@@ -133,7 +137,7 @@ def main():
         methods = {"spc newton": run_spc("newton"), "spc cg": run_spc("cg")}
         if not args.no_baseline and all(p.scene is None for p in problems):
             methods["shooting baseline"] = lambda p: shooting_baseline(p.trajectory,
-                                                                       p.goal_fibre, p.tolerance)
+                                                                       p.goal, p.tolerance)
         print(f"\n{path.name}: {len(problems)} problems")
         table(problems, methods)
     scaling()

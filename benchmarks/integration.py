@@ -29,9 +29,9 @@ import time
 
 import numpy as np
 
-from ompl_spc.generate import random_trajectory, system_by_name
-from ompl_spc.lie import SE2
-from ompl_spc.trajectory import StretchModel, Trajectory
+from ompl_spc.app.generate import random_trajectory, system_by_name
+from ompl_spc.core.lie import SE2
+from ompl_spc.core.trajectory import StretchModel, Trajectory
 
 SYSTEMS = ("car", "segway", "needle")
 SIZES = (20, 1000)

@@ -7,13 +7,13 @@ import sys
 import numpy as np
 import pytest
 
-from ompl_spc.cli import main
-from ompl_spc.generate import perturbed_goal, random_trajectory, system_by_name
-from ompl_spc.io import trajectory_json
+from ompl_spc.app import generate
+from ompl_spc.app.cli import main
+from ompl_spc.app.generate import perturbed_goal, random_trajectory, system_by_name
 
 
 def run(*args):
-    proc = subprocess.run([sys.executable, "-m", "ompl_spc.cli", *map(str, args)],
+    proc = subprocess.run([sys.executable, "-m", "ompl_spc", *map(str, args)],
                           capture_output=True, text=True)
     return proc.returncode, proc.stdout, proc.stderr
 
@@ -23,8 +23,7 @@ def correction_record(name, seed):
     system = system_by_name(name, rng)
     trajectory = random_trajectory(system, rng, pieces=10, duration=(1.0, 1.0))
     goal, _, _ = perturbed_goal(trajectory, rng, count=3, factors=(0.7, 1.4))
-    goal_state = system.state_json(goal, trajectory.final_base)
-    return {"trajectory": trajectory_json(trajectory), "goal": goal_state, "tolerance": 1e-3}
+    return generate.correction_record(trajectory, goal)
 
 
 def test_simulate_jsonl_one_result_per_line(tmp_path):

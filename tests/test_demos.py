@@ -1,14 +1,53 @@
-"""The demos solve their problems and save their figures."""
+"""Every script in demos/ runs from an empty folder, prints what it found and saves its
+figures there; ``ompl-spc demo`` runs the same scripts."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
-from ompl_spc.cli import main
+from ompl_spc.app.cli import main
+from ompl_spc.app.demos import DEMOS, names
+
+SCRIPTS = sorted(DEMOS.glob("*.py"))
 
 
-@pytest.mark.parametrize("name", ["car-correction", "needle-correction", "car-obstacles",
-                                  "needle-obstacles"])
-def test_demo_saves_a_figure(tmp_path, name, capsys):
-    out = tmp_path / f"{name}.png"
-    assert main(["demo", name, "-o", str(out)]) == 0
-    assert out.stat().st_size > 10_000
-    assert "figure saved" in capsys.readouterr().out
+def test_every_demo_is_a_command():
+    assert names() == sorted(p.stem.replace("_", "-") for p in SCRIPTS)
+    assert len(SCRIPTS) >= 6
+
+
+@pytest.mark.parametrize("script", SCRIPTS, ids=lambda p: p.stem)
+def test_demo_script_runs_from_an_empty_folder(tmp_path, script):
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert "Traceback" not in proc.stderr
+    figures = sorted(p for p in tmp_path.iterdir() if p.suffix in (".png", ".gif"))
+    assert figures and all(p.stat().st_size > 10_000 for p in figures)
+    assert f"figure saved to {figures[0].name}" in proc.stdout or "figures saved" in proc.stdout
+    assert len(proc.stdout.splitlines()) >= 2  # what it does, what it found
+
+
+def test_demo_command_writes_the_named_file(tmp_path, capsys):
+    out = tmp_path / "sub" / "fig.svg"
+    assert main(["demo", "car-correction", "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000 and out.read_text().startswith("<?xml")
+    assert "figures saved to" in capsys.readouterr().out
+
+
+def test_demo_command_refuses_an_unknown_format(tmp_path, capsys):
+    assert main(["demo", "car-correction", "-o", str(tmp_path / "out.xyz")]) == 2
+    err = capsys.readouterr().err
+    assert "'xyz'" in err and "png" in err and err.count("\n") == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_paths_in_demos_are_relative():
+    for script in SCRIPTS:
+        text = script.read_text()
+        assert "/work/" not in text and "../shared" not in text
+    assert Path(DEMOS).name == "demos"

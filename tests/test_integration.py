@@ -1,7 +1,7 @@
 """Integration accuracy, invariance and smoothness in the stretch factors.
 
 The reference is scipy's DOP853 at rtol 1e-12 on the equations of SPEC section 1, written
-out here independently of ``ompl_spc.integration``:
+out here independently of ``ompl_spc.core.integration``:
 
 - car:    x' = cos(th) v, y' = sin(th) v, th' = omega v
 - segway: x' = cos(th) v, y' = sin(th) v, th' = omega
@@ -19,10 +19,10 @@ from numpy.polynomial import chebyshev
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from ompl_spc.generate import random_trajectory, system_by_name
-from ompl_spc.lie import SE2, SE3
-from ompl_spc.systems import make_system
-from ompl_spc.trajectory import StretchModel, Trajectory
+from ompl_spc.app.generate import random_trajectory, system_by_name
+from ompl_spc.core.lie import SE2, SE3
+from ompl_spc.core.systems import make_system
+from ompl_spc.core.trajectory import StretchModel, Trajectory
 
 NAMES = ("car", "segway", "needle")
 RTOL, ATOL = 1e-12, 1e-13
@@ -145,7 +145,7 @@ def test_builtin_stretch_is_stretched_controls(name):
 
 def test_needle_pure_roll_is_exact():
     """With v = 0 the needle only rolls about its axis: R = Rz(omega0 t + rho t^2 / 2)."""
-    system = make_system("needle", {"curvature": 0.7})
+    system = make_system("needle", curvature=0.7)
     base0, controls, durations = np.array([[0.0, 0.4]]), np.array([[0.0, 1.3]]), np.array([0.9])
     g = system.pieces(base0, controls, durations, system.substeps(base0, controls, durations))[0]
     angle = 0.4 * 0.9 + 1.3 * 0.9**2 / 2
@@ -437,7 +437,7 @@ def test_needle_piece_with_reversing_turn_rate():
     The sub-step count must account for how fast the twist turns, not only its size:
     without that, 2 sub-steps gave 3e-8 rad over 0.14 units of travel.
     """
-    system = make_system("needle", {"curvature": 0.5462})
+    system = make_system("needle", curvature=0.5462)
     base0, controls, durations = [[0.2828, -0.518]], [[0.0503, 2.3678]], [0.4813]
     substeps = system.substeps(np.array(base0), np.array(controls), np.array(durations))
     g = system.pieces(base0, controls, durations, substeps)[0][0]

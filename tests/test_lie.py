@@ -1,4 +1,4 @@
-"""Property tests for the Lie groups SE(2) and SE(3) in ``ompl_spc.lie``.
+"""Property tests for the Lie groups SE(2) and SE(3) in ``ompl_spc.core.lie``.
 
 Group elements are generated independently of the module under test (SE(2) from raw
 parameters, SE(3) rotations via scipy rotation vectors) and every identity is checked
@@ -12,7 +12,7 @@ from hypothesis.extra import numpy as hnp
 from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 
-from ompl_spc.lie import SE2, SE3, so3_log, wrap_angle
+from ompl_spc.core.lie import SE2, SE3, so3_log, wrap_angle
 
 TOL = 1e-9
 LOG_MAX_ANGLE = np.pi - 1e-3

@@ -11,25 +11,23 @@ from ompl import util as ou
 from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
-from ompl_spc.errors import InputError
-from ompl_spc.lie import SE2, SE3, wrap_angle
-from ompl_spc.ompl_adapters import (
-    GoalRegion,
-    SystemSpaceInformation,
+from ompl_spc.app.formats import load_problem, parse_scene
+from ompl_spc.bridge.goal_region import GoalRegion
+from ompl_spc.bridge.space_information import SystemSpaceInformation, system_of
+from ompl_spc.bridge.spaces import (
     control_values,
     fibre_base_to_state,
-    make_validity_checker,
     path_to_trajectory,
     state_to_fibre_base,
-    system_of,
     trajectory_to_path,
 )
-from ompl_spc.problem import load_problem
-from ompl_spc.scene import Scene
-from ompl_spc.systems import make_system
-from ompl_spc.trajectory import Trajectory
+from ompl_spc.bridge.validity import make_validity_checker
+from ompl_spc.core.errors import InputError
+from ompl_spc.core.lie import SE2, SE3, wrap_angle
+from ompl_spc.core.systems import make_system
+from ompl_spc.core.trajectory import Trajectory
 
-PROBLEMS = Path("/work/shared/problems")
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 PLANAR_START = {"x": 0.0, "y": 0.0, "theta": 0.0, "v": 0.0, "omega": 0.0}
 NEEDLE_START = {"position": [0.0, 0.0, 0.0], "orientation": [1.0, 0.0, 0.0, 0.0], "v": 0.5,
                 "omega": 0.0}
@@ -193,7 +191,7 @@ def test_goal_distance_and_threshold(name):
     state = problem.goal_state()
     assert goal.distanceGoal(state) == pytest.approx(0.0, abs=1e-12)
     assert goal.isSatisfied(state)
-    fibre, base = problem.goal
+    fibre, base = problem.goal.fibre, problem.goal.base
     if system.group is SE2:
         moved = SE2(fibre.params + [0.03, 0.0, 0.0])
     else:  # rotate by 0.03 rad about a random axis
@@ -222,8 +220,8 @@ class _HalfPlane:
 
 
 def _validity(system, scene, points):
-    si = SystemSpaceInformation(system, scene)
-    checker = make_validity_checker(si, system, scene)
+    si = SystemSpaceInformation(system, scene, ([-5.0, -5.0], [5.0, 5.0]))
+    checker = make_validity_checker(si.getStateSpace(), system, scene)
     state = si.allocState()
     out = []
     for x, y, v in points:
@@ -236,11 +234,11 @@ def test_validity_checker_stand_in_and_real_scene():
     car = make_system("car")
     points = [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0), (0.0, 6.0, 0.0), (0.0, 0.0, 3.0)]
     assert _validity(car, _HalfPlane(), points) == [True, False, False, False]
-    scene = Scene.from_json({"bounds": {"low": [-5, -5], "high": [5, 5]},
+    scene = parse_scene({"bounds": {"low": [-5, -5], "high": [5, 5]},
                              "obstacles": [{"type": "circle", "center": [2, 0], "radius": 0.5}]},
                             car)
     assert _validity(car, scene, points) == [True, False, False, False]
-    assert _validity(car, None, points) == [True, True, True, False]  # default +-100 box
+    assert _validity(car, None, points) == [True, True, True, False]  # no scene: free positions
 
 
 BAD_INPUTS = [
@@ -252,7 +250,9 @@ BAD_INPUTS = [
     (lambda p: p.update(tolerance=-1), "tolerance"),
     (lambda p: p.update(system="boat"), "system"),
     (lambda p: p.update(tolerence=0.1), "tolerence"),
-    (lambda p: p["params"]["limits"].update(a=[1.0, 2.0]), "params.limits.a"),
+    (lambda p: p["params"].update(limits={"a": [1.0, 2.0]}), "params.limits.a"),
+    (lambda p: p["goal"].update(thta=1.0), "goal.thta"),
+    (lambda p: p["scene"]["obstacles"][0].update(raduis=1.0), "scene.obstacles[0].raduis"),
     (lambda p: p["scene"].update(bounds={"low": [0, 0]}), "scene.bounds.high"),
     (lambda p: p.update(plan={"system": "car", "start": PLANAR_START, "controls": [[0, 0]],
                               "durations": [-1]}), "plan.durations[0]"),
@@ -261,7 +261,7 @@ BAD_INPUTS = [
 
 @pytest.mark.parametrize("edit, field", BAD_INPUTS)
 def test_bad_input_names_field(edit, field):
-    obj = json.loads((PROBLEMS / "plan_car_0.json").read_text())
+    obj = json.loads((EXAMPLES / "plan_car.json").read_text())
     edit(obj)
     with pytest.raises(InputError) as err:
         load_problem(obj)
@@ -269,14 +269,17 @@ def test_bad_input_names_field(edit, field):
 
 
 def test_load_files_and_defaults(tmp_path):
-    problem = load_problem(PROBLEMS / "plan_car_0.json")
+    problem = load_problem(EXAMPLES / "plan_car.json")
     assert problem.tolerance == 0.01 and len(problem.scene.obstacles) == 10
-    tracking = load_problem(str(PROBLEMS / "track_segway_0.json"))
-    assert tracking.plan is not None and tracking.plan.system == tracking.system
+    free = load_problem(str(EXAMPLES / "plan_car_free.json"))
+    assert free.scene is None
+    low, high = free.sampling_bounds  # the box round start and goal, 5 m or more beyond
+    for point in (free.start[0].translation, free.goal.position):
+        assert np.all(point - low >= 5.0) and np.all(high - point >= 5.0)
     needle = load_problem({"system": "needle", "params": {"curvature": 0.5},
                            "start": NEEDLE_START, "goal": {"position": [1, 0, 0],
                                                            "orientation": [2, 0, 0, 0]}})
-    np.testing.assert_array_equal(needle.goal[1], [0.1, 0.0])  # nearest admissible to 0
+    assert needle.goal.fixes_orientation and not needle.goal.fixes_base  # v, omega left out
     with pytest.raises(InputError, match="cannot read"):
         load_problem(tmp_path / "missing.json")
 

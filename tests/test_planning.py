@@ -12,8 +12,7 @@ from ompl import tools as ot
 from ompl import util as ou
 
 import ompl_spc
-from ompl_spc.ompl_adapters import path_to_trajectory
-from ompl_spc.planning import goal_errors
+from ompl_spc.bridge.spaces import path_to_trajectory, trajectory_to_path
 
 ou.setLogLevel(ou.LogLevel.LOG_WARN)
 
@@ -37,8 +36,8 @@ def small_problem(goal=(4.0, 2.5, 0.8), obstacles=None):
 
 def check_exact(problem, trajectory):
     """Independent of the planner: re-integrated end within tolerance, no collision."""
-    assert max(goal_errors(problem, trajectory)) <= problem.tolerance
-    assert problem.scene.trajectory_valid(trajectory)
+    check = problem.check(trajectory)
+    assert check.exact and check.errors.worst <= problem.tolerance and check.collision_free
 
 
 def test_rrt_correct_reaches_the_goal_exactly_in_simple_setup():
@@ -75,7 +74,7 @@ def test_corrector_closes_the_gap_of_ompl_rrt():
         ss.setPlanner(oc.RRT(si))
         assert ss.solve(20.0)
         before = path_to_trajectory(problem.system, ss.getSolutionPath())
-        assert max(goal_errors(problem, before)) > 0.01
+        assert problem.check(before).errors.worst > 0.01
         corrector = ompl_spc.SymmetryPathCorrector(si, tolerance=0.01)
         try:
             fixed = corrector.correct(ss.getSolutionPath(), problem.goal_state())
@@ -93,8 +92,6 @@ def test_corrector_raises_with_a_reason():
     si = ss.getSpaceInformation()
     straight = ompl_spc.Trajectory.create(problem.system, problem.start[0], [0.0, 0.0],
                                           [[0.5, 0.0], [-0.5, 0.0]], [1.0, 1.0])
-    from ompl_spc.ompl_adapters import trajectory_to_path
-
     path = trajectory_to_path(si, straight)  # a straight line cannot turn to the goal
     with pytest.raises(ompl_spc.CorrectionFailed) as failure:
         ompl_spc.SymmetryPathCorrector(si).correct(path, problem.goal_state())
@@ -121,7 +118,7 @@ def test_planners_run_in_ompl_benchmark(tmp_path, monkeypatch):
 def run_plan(tmp_path, *args):
     path = tmp_path / "p.json"
     path.write_text(json.dumps(small_problem(goal=(3.0, 1.5, 0.5))))
-    proc = subprocess.run([sys.executable, "-m", "ompl_spc.cli", "plan", str(path), *args],
+    proc = subprocess.run([sys.executable, "-m", "ompl_spc", "plan", str(path), *args],
                           capture_output=True, text=True)
     return proc.returncode, proc.stdout, proc.stderr
 

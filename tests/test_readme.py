@@ -1,14 +1,55 @@
-"""The README's set-up commands are the ones CI runs."""
+"""The README's set-up commands are the ones CI runs, its Python examples run as they are,
+and it names no file outside the repository."""
 
+import re
+import subprocess
+import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
+README = ROOT.joinpath("README.md").read_text()
+PYTHON_BLOCKS = [b.split("```")[0] for b in README.split("```python\n")[1:]]
 
 
 def test_ci_runs_the_readme_test_command():
-    readme = ROOT.joinpath("README.md").read_text()
     ci = ROOT.joinpath(".ci", "run").read_text()
-    blocks = [b.split("```")[0].strip() for b in readme.split("```bash\n")[1:3]]
+    blocks = [b.split("```")[0].strip() for b in README.split("```bash\n")[1:3]]
     demo, tests = blocks
     assert "ompl-spc demo" in demo
     assert tests in ci.splitlines()
+
+
+@pytest.mark.parametrize("seed", [3, 7])
+def test_ompl_example_runs_without_a_traceback(seed):
+    code = PYTHON_BLOCKS[0].replace("ou.RNG.setSeed(1)", f"ou.RNG.setSeed({seed})")
+    assert code != PYTHON_BLOCKS[0]
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
+    assert "RRT-Correct: exact" in proc.stdout
+    assert "final goal error" in proc.stdout
+
+
+def test_correction_example_runs():
+    proc = subprocess.run([sys.executable, "-c", PYTHON_BLOCKS[1]], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("True 0 reached the goal")
+
+
+def test_docs_name_only_files_of_the_repository():
+    for path in [ROOT / "README.md", *ROOT.joinpath("docs").glob("*.md")]:
+        text = path.read_text()
+        assert "../shared" not in text and "SPEC.md" not in text
+        assert not re.search(r"/(work|root|tmp)/", text), path
+        for name in re.findall(r"`((?:examples|demos|docs|benchmarks)/[\w./-]+)`", text):
+            assert (ROOT / name).exists(), f"{path.name} names {name}, which is missing"
+
+
+def test_examples_for_every_command():
+    examples = {p.name for p in ROOT.joinpath("examples").iterdir()}
+    assert len([n for n in examples if n.endswith((".json", ".jsonl"))]) >= 4
+    for command in ("simulate", "correct", "plan"):
+        assert any(n.startswith(command) for n in examples), command

@@ -13,15 +13,15 @@ import pytest
 from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
-from ompl_spc.errors import InputError
-from ompl_spc.lie import SE2, SE3
-from ompl_spc.scene import Scene
-from ompl_spc.systems import make_system
-from ompl_spc.trajectory import Trajectory
+from ompl_spc.app.formats import parse_scene, scene_json
+from ompl_spc.core.errors import InputError
+from ompl_spc.core.lie import SE2, SE3
+from ompl_spc.core.systems import make_system
+from ompl_spc.core.trajectory import Trajectory
 
-CAR = make_system("car", {})
-SEGWAY = make_system("segway", {})
-NEEDLE = make_system("needle", {"curvature": 0.5})
+CAR = make_system("car")
+SEGWAY = make_system("segway")
+NEEDLE = make_system("needle", curvature=0.5)
 NEAR = 0.02  # states closer than this to an obstacle boundary are not compared
 BOX_ROBOT = {"type": "box", "size": [0.4, 0.2]}
 
@@ -75,33 +75,33 @@ def exact_sd_2d(scene, params):
     pos, theta = params[:, :2], params[:, 2]
     out = []
     for o in scene.obstacles:
-        c = np.asarray(o["center"])
-        if scene.robot["type"] == "point":
-            if o["type"] == "circle":
-                out.append(np.linalg.norm(pos - c, axis=-1) - o["radius"])
+        c = np.asarray(o.center)
+        if scene.robot.type == "point":
+            if o.type == "circle":
+                out.append(np.linalg.norm(pos - c, axis=-1) - o.radius)
             else:
-                local = (pos - c) @ rot2(o["yaw"])
-                out.append(box_sdf(local, np.asarray(o["size"]) / 2))
+                local = (pos - c) @ rot2(o.yaw)
+                out.append(box_sdf(local, np.asarray(o.size) / 2))
             continue
-        half = np.asarray(scene.robot["size"]) / 2
-        if o["type"] == "circle":
+        half = np.asarray(scene.robot.size) / 2
+        if o.type == "circle":
             local = np.einsum("nji,nj->ni", rot2(theta), c - pos)
-            out.append(box_sdf(local, half) - o["radius"])
+            out.append(box_sdf(local, half) - o.radius)
         else:
-            out.append(rect_rect_sd(pos, theta, half, c, o["yaw"], np.asarray(o["size"]) / 2))
+            out.append(rect_rect_sd(pos, theta, half, c, o.yaw, np.asarray(o.size) / 2))
     return np.stack(out, -1)
 
 
 def exact_sd_3d(scene, pos):
-    r = scene.robot.get("radius", 0.0)
+    r = scene.robot.radius or 0.0
     out = []
     for o in scene.obstacles:
-        c = np.asarray(o["center"])
-        if o["type"] == "sphere":
-            out.append(np.linalg.norm(pos - c, axis=-1) - o["radius"] - r)
+        c = np.asarray(o.center)
+        if o.type == "sphere":
+            out.append(np.linalg.norm(pos - c, axis=-1) - o.radius - r)
         else:
-            rot = Rotation.from_quat(o["orientation"], scalar_first=True).as_matrix()
-            out.append(box_sdf((pos - c) @ rot, np.asarray(o["size"]) / 2) - r)
+            rot = Rotation.from_quat(o.orientation, scalar_first=True).as_matrix()
+            out.append(box_sdf((pos - c) @ rot, np.asarray(o.size) / 2) - r)
     return np.stack(out, -1)
 
 
@@ -137,7 +137,7 @@ def random_scene_2d(rng, robot):
             obstacles.append({"type": "box", "center": center,
                               "size": rng.uniform(0.1, 2.0, 2).tolist(),
                               "yaw": float(rng.uniform(-np.pi, np.pi))})
-    return Scene.from_json({"bounds": {"low": [-5, -5], "high": [5, 5]}, "robot": robot,
+    return parse_scene({"bounds": {"low": [-5, -5], "high": [5, 5]}, "robot": robot,
                             "obstacles": obstacles}, CAR)
 
 
@@ -152,7 +152,7 @@ def random_scene_3d(rng, robot):
             obstacles.append({"type": "box", "center": center,
                               "size": rng.uniform(0.1, 1.5, 3).tolist(),
                               "orientation": rng.normal(size=4).tolist()})
-    return Scene.from_json({"bounds": {"low": [-2.5, -2.5, -2.5], "high": [2.5, 2.5, 2.5]},
+    return parse_scene({"bounds": {"low": [-2.5, -2.5, -2.5], "high": [2.5, 2.5, 2.5]},
                             "robot": robot, "obstacles": obstacles}, NEEDLE)
 
 
@@ -193,7 +193,7 @@ def test_fcl_validity_agrees_with_exact_geometry(dim):
 
 
 def test_unbatched_and_batched_shapes():
-    scene = Scene.from_json({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
+    scene = parse_scene({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
                              "obstacles": [{"type": "circle", "center": [0.5, 0], "radius": 0.1}]},
                             CAR)
     single = scene.valid(SE2(np.array([0.0, 0.0, 0.0])))
@@ -203,27 +203,27 @@ def test_unbatched_and_batched_shapes():
     assert not scene.valid(SE2(np.array([1.01, 0.0, 0.0])))  # out of bounds
     assert scene.valid(SE2(np.array([1.0, 0.0, 0.0])))  # bounds are inclusive
     assert scene.clearance(SE2(np.array([0.0, 0.0, 0.0]))) == pytest.approx(0.2, abs=1e-6)
-    empty = Scene.from_json({"bounds": {"low": [-1, -1], "high": [1, 1]}}, CAR)
+    empty = parse_scene({"bounds": {"low": [-1, -1], "high": [1, 1]}}, CAR)
     assert empty.clearance(SE2(np.zeros(3))) == np.inf
-    assert empty.robot == {"type": "point"} and empty.obstacles == []
+    assert empty.robot.type == "point" and empty.obstacles == []
 
 
 def test_round_trip():
     obj = {"bounds": {"low": [-10, -10], "high": [10, 10]}, "robot": BOX_ROBOT,
            "obstacles": [{"type": "box", "center": [2, 1], "size": [1, 0.5], "yaw": 0.3},
                          {"type": "circle", "center": [4, -1], "radius": 0.5}]}
-    out = Scene.from_json(obj, CAR).to_json()
+    out = scene_json(parse_scene(obj, CAR))
     assert json.loads(json.dumps(out)) == out
-    assert Scene.from_json(out, CAR).to_json() == out
+    assert scene_json(parse_scene(out, CAR)) == out
     assert out["obstacles"][0] == obj["obstacles"][0]
     needle = {"bounds": {"low": [0, 0, 0], "high": [1, 2, 3]}, "robot": {"type": "sphere",
                                                                        "radius": 0.1},
               "obstacles": [{"type": "box", "center": [0.5, 0.5, 0.5], "size": [0.1, 0.2, 0.3],
                              "orientation": [2, 0, 0, 0]},
                             {"type": "sphere", "center": [0.2, 0.2, 0.2], "radius": 0.05}]}
-    out = Scene.from_json(needle, NEEDLE).to_json()
+    out = scene_json(parse_scene(needle, NEEDLE))
     assert out["obstacles"][0]["orientation"] == [1.0, 0.0, 0.0, 0.0]
-    assert Scene.from_json(out, NEEDLE).to_json() == out
+    assert scene_json(parse_scene(out, NEEDLE)) == out
 
 
 # --- first collision ------------------------------------------------------------------------
@@ -235,7 +235,7 @@ def straight(system, start, speed, duration, accel=0.0):
                                       {"type": "circle", "center": [3, 0.05], "radius": 0.5},
                                       {"type": "box", "center": [2.55, 0], "size": [0.1, 3]}])
 def test_first_collision_straight_into_obstacle(obstacle):
-    scene = Scene.from_json({"bounds": {"low": [-10, -10], "high": [10, 10]},
+    scene = parse_scene({"bounds": {"low": [-10, -10], "high": [10, 10]},
                              "robot": BOX_ROBOT, "obstacles": [obstacle]}, CAR)
     # front face at x + 0.2 meets the obstacle at x = 2.5 - 0.2
     trajectory = straight(CAR, SE2(np.zeros(3)), 0.5, 6.0, accel=0.5)
@@ -252,7 +252,7 @@ def test_first_collision_straight_into_obstacle(obstacle):
 
 def test_first_collision_rotating_box():
     """A segway turning in place sweeps its corner into a small circle."""
-    scene = Scene.from_json({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
+    scene = parse_scene({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
                              "obstacles": [{"type": "circle", "center": [0.0, 0.19],
                                             "radius": 0.01}]}, SEGWAY)
     trajectory = Trajectory.create(SEGWAY, SE2(np.zeros(3)), [0.0, 1.5], [[0.0, 0.0]], [2.0])
@@ -267,7 +267,7 @@ def test_grazing_corner(depth):
     of 0.2 mm is found, a miss by 0.2 mm is not reported."""
     reach = np.hypot(0.2, 0.1) + 0.01 - depth
     center = reach * np.array([np.cos(1.0), np.sin(1.0)])
-    scene = Scene.from_json({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
+    scene = parse_scene({"bounds": {"low": [-1, -1], "high": [1, 1]}, "robot": BOX_ROBOT,
                              "obstacles": [{"type": "circle", "center": center.tolist(),
                                             "radius": 0.01}]}, SEGWAY)
     trajectory = Trajectory.create(SEGWAY, SE2(np.zeros(3)), [0.0, 1.5], [[0.0, 0.0]], [1.0])
@@ -290,7 +290,7 @@ def test_needle_first_collision_on_arc(robot):
     position = needle_position(2.0)
     for offset, hits in [(0.0, True), (0.071 + r + 0.005, False)]:
         center = position + np.array([offset, 0, 0])
-        scene = Scene.from_json({"bounds": {"low": [-5, -5, -5], "high": [5, 5, 5]},
+        scene = parse_scene({"bounds": {"low": [-5, -5, -5], "high": [5, 5, 5]},
                                  "robot": robot, "obstacles": [{"type": "sphere",
                                                                 "center": center.tolist(),
                                                                 "radius": 0.07}]}, NEEDLE)
@@ -305,7 +305,7 @@ def test_needle_first_collision_on_arc(robot):
 
 
 def test_first_collision_out_of_bounds():
-    scene = Scene.from_json({"bounds": {"low": [-1, -1], "high": [1, 1]}}, CAR)
+    scene = parse_scene({"bounds": {"low": [-1, -1], "high": [1, 1]}}, CAR)
     assert scene.first_collision(straight(CAR, SE2(np.zeros(3)), 0.5, 4.0)) == \
         pytest.approx(2.0, abs=1e-3)
     assert scene.first_collision(straight(CAR, SE2(np.array([2.0, 0, 0])), 0.5, 1.0)) == 0.0
@@ -340,7 +340,7 @@ def thin_scene(rng, system, robot):
         obstacles += [{"type": "circle", "center": rng.uniform(-2, 2, 2).tolist(),
                        "radius": 0.05}]
         bounds = {"low": [-4, -4], "high": [4, 4]}
-    return Scene.from_json({"bounds": bounds, "robot": robot, "obstacles": obstacles}, system)
+    return parse_scene({"bounds": bounds, "robot": robot, "obstacles": obstacles}, system)
 
 
 @pytest.mark.parametrize("system, robot, runs", [
@@ -422,18 +422,18 @@ def _set(obj, path, value):
 ])
 def test_bad_input_names_the_field(good, system, path, value, field):
     obj = copy.deepcopy(good)
-    Scene.from_json(obj, system)
+    parse_scene(obj, system)
     _set(obj, path, value)
     with pytest.raises(InputError) as error:
-        Scene.from_json(obj, system)
+        parse_scene(obj, system)
     assert error.value.field == field
 
 
 def test_error_prefix_and_non_object():
     with pytest.raises(InputError) as error:
-        Scene.from_json([], CAR, where="problem.scene")
+        parse_scene([], CAR, where="problem.scene")
     assert error.value.field == "problem.scene"
     obj = copy.deepcopy(GOOD_2D)
     obj["obstacles"][1]["radius"] = -1
     with pytest.raises(InputError, match=r"problem\.scene\.obstacles\[1\]\.radius"):
-        Scene.from_json(obj, CAR, where="problem.scene")
+        parse_scene(obj, CAR, where="problem.scene")

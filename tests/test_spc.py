@@ -4,17 +4,19 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from ompl_spc.generate import perturbed_goal, random_trajectory, system_by_name
-from ompl_spc.lie import SE2
-from ompl_spc.spc import (
-    GoalError,
-    SPCOptions,
-    candidate_columns,
+from ompl_spc.app.generate import perturbed_goal, random_trajectory, system_by_name
+from ompl_spc.core.lie import SE2
+from ompl_spc.core.trajectory import Trajectory
+from ompl_spc.correction import (
+    CorrectionOptions,
+    ObstacleOptions,
+    SearchOptions,
+    SolverOptions,
     correct,
-    rank_selections,
     same_base_curve,
 )
-from ompl_spc.trajectory import Trajectory
+from ompl_spc.correction.residual import GoalResidual
+from ompl_spc.correction.selection import candidate_columns, rank_selections
 
 
 def reference_final_planar(trajectory, turn_with_speed):
@@ -44,18 +46,19 @@ def make_problem(name, seed, count=3, pieces=12):
 def test_reaches_goal_and_keeps_base_curve(name, method):
     for seed in range(4):
         trajectory, goal = make_problem(name, seed)
-        result = correct(trajectory, goal, 1e-3, SPCOptions(method=method))
+        result = correct(trajectory, goal, 1e-3,
+                         options=CorrectionOptions(SolverOptions(method=method)))
         assert result.success, result.message
         out = result.trajectory
-        error = GoalError(out.group, goal)
+        error = GoalResidual(out.group, goal)
         pos, ori = error.errors(error.residual(out.final_fibre.matrix()))
         assert pos <= 1e-3 and ori <= 1e-3
         assert same_base_curve(trajectory, out)
         assert np.allclose(out.start_fibre.matrix(), trajectory.start_fibre.matrix())
         low, high = out.system.limits.control_bounds()
         assert np.all(out.controls >= low - 1e-12) and np.all(out.controls <= high + 1e-12)
-        for k, source, factor in result.stretched:
-            assert np.allclose(out.controls[k] * factor, trajectory.controls[source])
+        for s in result.stretched:
+            assert np.allclose(out.controls[s.piece] * s.factor, trajectory.controls[s.source])
 
 
 @pytest.mark.parametrize("name", ["car", "segway"])
@@ -83,7 +86,7 @@ def test_stretched_output_pieces_are_copies_of_input_pieces():
 @pytest.mark.parametrize("name", ["car", "needle"])
 def test_jacobian_columns_match_finite_differences(name):
     trajectory, goal = make_problem(name, 5)
-    error = GoalError(trajectory.group, goal)
+    error = GoalResidual(trajectory.group, goal)
     columns = candidate_columns(trajectory, error)
     eps = 1e-6
     for i in (0, 4, trajectory.n_pieces - 1):
@@ -145,12 +148,12 @@ def test_long_trajectory_costs_like_a_short_one():
 
 def test_invalid_method_is_rejected():
     with pytest.raises(ValueError, match="method"):
-        SPCOptions(method="magic")
+        SolverOptions(method="magic")
 
 
 def test_rank_selections_with_few_or_no_draws():
     trajectory, goal = make_problem("car", 5, pieces=40)
-    columns = candidate_columns(trajectory, GoalError(trajectory.group, goal))
+    columns = candidate_columns(trajectory, GoalResidual(trajectory.group, goal))
     candidates = np.arange(trajectory.n_pieces)
     for draws in (0, 1, 2):
         selections, conds = rank_selections(columns, candidates, 3, draws,
@@ -165,12 +168,16 @@ def test_rank_selections_with_few_or_no_draws():
 def test_small_selection_counts_never_raise():
     trajectory, goal = make_problem("car", 6, pieces=6)
     for seed in range(10):
-        result = correct(trajectory, goal, 1e-3, SPCOptions(selections=1, seed=seed))
+        options = CorrectionOptions(SolverOptions(selections=1), seed=seed)
+        result = correct(trajectory, goal, 1e-3, options=options)
         assert result.success or result.message
 
 
-@pytest.mark.parametrize("field, value", [("restretch_share", 1.5), ("restretch_share", -0.1),
-                                          ("restarts", -1), ("restretch_trials", -2)])
-def test_invalid_obstacle_options_are_rejected(field, value):
+@pytest.mark.parametrize("kind, field, value", [
+    (SearchOptions, "share", 1.5), (SearchOptions, "share", -0.1), (SearchOptions, "trials", -2),
+    (ObstacleOptions, "restarts", -1), (ObstacleOptions, "alpha", 1.0),
+    (SolverOptions, "progress", 2.0), (SolverOptions, "max_stretch", 0.5),
+    (CorrectionOptions, "seed", -1)])
+def test_invalid_options_are_rejected_by_name(kind, field, value):
     with pytest.raises(ValueError, match=field):
-        SPCOptions(**{field: value})
+        kind(**{field: value})

@@ -19,11 +19,19 @@ import numpy as np
 from ompl import base as ob
 from ompl import util as ou
 
-from .base_control import transition
-from .lie import SE2, SE3
-from .ompl_adapters import state_to_fibre_base, system_of, trajectory_to_path
-from .spc import Budget, GoalError, SPCOptions, correct_in_scene
-from .trajectory import Trajectory
+from ..core.base_control import transition
+from ..core.goal import Goal
+from ..core.lie import SE2, SE3
+from ..core.trajectory import Trajectory
+from ..correction import (
+    CorrectionOptions,
+    ObstacleOptions,
+    SearchOptions,
+    SolverOptions,
+    correct,
+)
+from .space_information import system_of
+from .spaces import state_to_fibre_base, trajectory_to_path
 
 HEADING_WEIGHT = 0.5  # metres per unit of heading-vector difference in nearest neighbours
 
@@ -103,6 +111,7 @@ class RRTCorrect(ob.Planner):
         super().__init__(si, name)
         self.system = system_of(si)
         self.scene = si.scene
+        self.sampling_bounds = si.sampling_bounds
         self.goal_bias = goal_bias
         self.library_grid = library_grid
         self.library_paths = library_paths
@@ -141,7 +150,7 @@ class RRTCorrect(ob.Planner):
         if start_state is None:
             return ob.PlannerStatus(ob.PlannerStatus.INVALID_START)
         start_fibre, start_base = state_to_fibre_base(system, start_state)
-        goal_fibre, goal_base = _goal_pose(system, goal, self.getSpaceInformation())
+        target = _goal_of(system, goal, self.getSpaceInformation())
         tolerance = self.goal_tolerance if self.goal_tolerance is not None else goal.getThreshold()
         rng = np.random.default_rng(ou.RNG().uniformInt(0, 2**31 - 1))
         if getattr(self, "library", None) is None:
@@ -150,19 +159,18 @@ class RRTCorrect(ob.Planner):
             root = Trajectory.create(system, start_fibre, start_base, np.zeros((0, 2)),
                                      np.zeros(0))
             self._add(root, -1)
-        goal_error = GoalError(system.group, goal_fibre)
-        best = self._best(goal_error, goal_base)
+        best = self._best(target)
         while not ptc() and best[1] > tolerance:
             self.iterations += 1
             towards_goal = rng.random() < self.goal_bias
-            sample = goal_fibre if towards_goal else self._sample(rng)
+            sample = target.fibre if towards_goal else self._sample(rng)
             node = self._nearest(sample)
-            path = self._extend_correct(node, sample, goal_base if towards_goal else None,
-                                        tolerance, rng)
-            if path is None:
+            path = self._extend_correct(node, sample, target if towards_goal else None,
+                                        tolerance, rng, ptc)
+            if path is None or ptc():  # an extension cut short by ptc is not repeatable
                 continue
             self._add(path, node)
-            err = _goal_errors(goal_error, goal_base, path)
+            err = _goal_error(target, path)
             if err < best[1]:
                 best = (len(self.nodes) - 1, err)
         index, err = best
@@ -184,14 +192,13 @@ class RRTCorrect(ob.Planner):
             self._positions = np.concatenate([self._positions, pos])
             self._headings = np.concatenate([self._headings, head])
 
-    def _best(self, goal_error, goal_base):
-        errs = [_goal_errors(goal_error, goal_base, t) for t in self.nodes]
+    def _best(self, target):
+        errs = [_goal_error(target, t) for t in self.nodes]
         i = int(np.argmin(errs))
         return i, errs[i]
 
     def _sample(self, rng):
-        low, high = self.scene.bounds_low, self.scene.bounds_high
-        position = rng.uniform(low, high)
+        position = rng.uniform(*self.sampling_bounds)
         if self.system.group is SE2:
             return SE2(np.array([*position, rng.uniform(-np.pi, np.pi)]))
         q = rng.normal(size=4)
@@ -201,7 +208,7 @@ class RRTCorrect(ob.Planner):
         pos, head = pose_features(sample)
         return int(np.argmin(feature_distance(self._positions, self._headings, pos, head)))
 
-    def _extend(self, node, sample, end_base):
+    def _extend(self, node, sample, end_goal):
         """Library path that, moved to the node by the group action, ends nearest the sample.
 
         A transition piece first drives the node's base to the path's initial base (and, for
@@ -221,7 +228,8 @@ class RRTCorrect(ob.Planner):
         pieces = Trajectory.create(self.system, anchor, lib.starts[g], lib.controls[g, choice],
                                    lib.durations[g, choice])
         extended = path.then(lead).then(pieces)
-        if end_base is not None:
+        if end_goal is not None and end_goal.fixes_base:
+            end_base = end_goal.base_from(pieces.final_base)
             ctrl, dur = transition(self.system.limits, pieces.final_base, end_base)
             extended = extended.then(Trajectory.create(self.system, pieces.final_fibre,
                                                        pieces.final_base, ctrl[None],
@@ -229,39 +237,38 @@ class RRTCorrect(ob.Planner):
         return Trajectory.create(self.system, extended.start_fibre, extended.start_base,
                                  extended.controls, extended.durations)
 
-    def _extend_correct(self, node, sample, end_base, tolerance, rng):
+    def _extend_correct(self, node, sample, end_goal, tolerance, rng, stop=None):
         """Algorithm 5: extend, then SPC with obstacles towards the sample (the extended path
         is the original plan).  Returns a collision-free path from the root, or None."""
-        extended = self._extend(node, sample, end_base)
+        extended = self._extend(node, sample, end_goal)
         new_part = extended.slice(self.nodes[node].n_pieces, extended.n_pieces)
-        if not self.scene.trajectory_valid(new_part):
+        if self.scene is not None and not self.scene.trajectory_valid(new_part):
             return None
         self.corrections += 1
-        options = SPCOptions(progress=self.progress, alpha=self.alpha,
-                             seed=int(rng.integers(2**31)), last_resort=False, restarts=0,
-                             restretch_share=0.0)  # samples need not be reached: no search
-        budget = Budget(self.correction_time, self.correction_iterations)
-        corrected, _, _, _ = correct_in_scene(extended, sample, tolerance, options, rng, budget,
-                                              self.scene, extended)
-        if corrected is not extended and self.scene.trajectory_valid(corrected):
-            error = GoalError(self.system.group, sample)
-            pos, ori = error.errors(error.residual(corrected.final_fibre.matrix()))
-            if pos <= tolerance and ori <= tolerance:
-                self.exact_connections += 1
-            return corrected
-        return extended
+        options = CorrectionOptions(  # samples need not be reached: no restarts, no search
+            SolverOptions(progress=self.progress, last_resort=False),
+            ObstacleOptions(alpha=self.alpha, restarts=0), SearchOptions(share=0.0),
+            seed=int(rng.integers(2**31)))
+        towards = Goal(sample) if end_goal is None else Goal(end_goal.fibre, None,
+                                                             end_goal.fixes_orientation)
+        result = correct(extended, towards, tolerance, scene=self.scene, original=extended,
+                         options=options, time_limit=self.correction_time,
+                         max_iterations=self.correction_iterations, stop=stop)
+        if result.success:
+            self.exact_connections += 1
+            return result.trajectory
+        return result.closest if result.closest is not None else extended
 
 
-def _goal_pose(system, goal, si):
-    """(fibre, base) of the goal: our ``GoalRegion``, or any sampleable goal."""
-    if hasattr(goal, "fibre"):
-        return goal.fibre, goal.base
+def _goal_of(system, goal, si) -> Goal:
+    """The ``Goal`` of our ``GoalRegion``, or of any sampleable goal (a full state)."""
+    if hasattr(goal, "goal"):
+        return goal.goal
     state = si.allocState()
     goal.sampleGoal(state)
-    return state_to_fibre_base(system, state)
+    return Goal(*state_to_fibre_base(system, state))
 
 
-def _goal_errors(goal_error, goal_base, trajectory):
-    pos, ori = goal_error.errors(goal_error.residual(trajectory.final_fibre.matrix()))
-    base = np.abs(trajectory.final_base - goal_base)
-    return max(pos, ori, float(base.max()))
+def _goal_error(target: Goal, trajectory) -> float:
+    return target.errors(trajectory.final_fibre,
+                         trajectory.final_base if target.fixes_base else None).worst

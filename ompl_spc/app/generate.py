@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lie import SE2, SE3
-from .systems import System, make_system
-from .trajectory import Trajectory
+from ..core.lie import SE2, SE3
+from ..core.systems import System, make_system
+from ..core.trajectory import Trajectory
 
 
 def random_start(system: System, rng, speed=1.0):
@@ -61,8 +61,8 @@ def system_by_name(name, rng=None, curvature=None):
     if name == "needle":
         if curvature is None:
             curvature = 0.5 if rng is None else float(rng.uniform(0.2, 1.0))
-        return make_system(name, {"curvature": curvature})
-    return make_system(name, {})
+        return make_system(name, curvature=curvature)
+    return make_system(name)
 
 
 def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0) -> dict:
@@ -93,9 +93,18 @@ def obstacle_problem(system: System, rng, pieces=20, duration=0.5, offset=0.3, w
     blocks the projected path v (u's controls from the robot's state) but not u.
 
     Returns (v, u, goal, scene JSON); the obstacle sits on v at ``when`` of its duration.
+    Draws again (at most 50 times) while the obstacle would block u too.
     """
-    from .scene import Scene
+    from .formats import parse_scene
 
+    for _ in range(50):
+        v, u, scene = _obstacle_draw(system, rng, pieces, duration, offset, when)
+        if parse_scene(scene, system).trajectory_valid(u):
+            return v, u, u.final_fibre, scene
+    raise RuntimeError("no obstacle problem with a free original plan in 50 draws")
+
+
+def _obstacle_draw(system, rng, pieces, duration, offset, when):
     u = random_trajectory(system, rng, pieces=pieces, duration=(duration, duration),
                           control_scale=0.4)
     planar = system.group is SE2
@@ -106,8 +115,8 @@ def obstacle_problem(system: System, rng, pieces=20, duration=0.5, offset=0.3, w
                                         rng.normal(size=3) * 0.03]))
     v = u.with_start(u.start_fibre.compose(shift))
     t = when * u.duration
-    on_v = np.reshape(system.positions(v.state_at(t)[0]), -1)
-    on_u = np.reshape(system.positions(u.state_at(t)[0]), -1)
+    on_v = np.reshape(v.state_at(t)[0].translation, -1)
+    on_u = np.reshape(u.state_at(t)[0].translation, -1)
     gap = np.linalg.norm(on_v - on_u)
     radius = 0.45 * gap
     if planar:
@@ -116,10 +125,38 @@ def obstacle_problem(system: System, rng, pieces=20, duration=0.5, offset=0.3, w
     else:
         obstacle = {"type": "sphere", "center": on_v.tolist(), "radius": radius}
         robot = {"type": "point"}
-    positions = np.concatenate([system.positions(u.sample(0.1)[1]),
-                                system.positions(v.sample(0.1)[1])])
+    positions = np.concatenate([u.sample(0.1)[1].translation, v.sample(0.1)[1].translation])
     scene = {"bounds": {"low": (positions.min(0) - 3).tolist(),
                         "high": (positions.max(0) + 3).tolist()},
              "robot": robot, "obstacles": [obstacle]}
-    assert Scene.from_json(scene, system).trajectory_valid(u)
-    return v, u, u.final_fibre, scene
+    return v, u, scene
+
+
+def correction_record(trajectory: Trajectory, goal, tolerance=1e-3, scene=None,
+                      original: Trajectory | None = None) -> dict:
+    """A correction problem as JSON (goal: a fibre element; the base is the final one)."""
+    from .formats import state_json, trajectory_json
+
+    record = {"trajectory": trajectory_json(trajectory),
+              "goal": state_json(trajectory.system, goal, trajectory.final_base),
+              "tolerance": tolerance}
+    if scene is not None:
+        record["scene"] = scene
+    if original is not None:
+        record["original"] = trajectory_json(original)
+    return record
+
+
+def free_correction(name, rng, pieces=12, count=3, factors=(0.6, 1.6)) -> dict:
+    """A correction problem whose goal ``count`` stretched pieces reach."""
+    system = system_by_name(name, rng)
+    trajectory = random_trajectory(system, rng, pieces=pieces, duration=(0.5, 1.0))
+    goal, _, _ = perturbed_goal(trajectory, rng, count=count, factors=factors)
+    return correction_record(trajectory, goal)
+
+
+def obstacle_correction(name, rng, offset=0.3) -> dict:
+    """A correction problem with an obstacle on the projected path (``obstacle_problem``)."""
+    system = system_by_name(name, rng)
+    v, u, goal, scene = obstacle_problem(system, rng, offset=offset)
+    return correction_record(v, goal, scene=scene, original=u)

@@ -15,11 +15,11 @@ states far from all obstacles never reach FCL: planners ask about thousands of s
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import fcl
 import numpy as np
 from scipy.spatial.transform import Rotation
-
-from .errors import InputError
 
 _POINT_RADIUS = 1e-9
 _CORNERS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -27,37 +27,55 @@ _BROADPHASE_FROM = 5  # obstacles; below this, fcl.collide against the nearby on
 _POINT_ADVANCE = 0.02  # m a point robot moves between samples in first_collision
 _CONTACT_TOL = 1e-4  # s, precision of first_collision's contact time
 _GRAZE_TOL = 1e-6  # s, shortest interval first_collision bisects between valid states
-_SHAPES = {  # position dimension -> role -> allowed types
+SHAPES = {  # position dimension -> role -> allowed types
     2: {"robot": ("point", "box"), "obstacle": ("box", "circle")},
     3: {"robot": ("point", "sphere"), "obstacle": ("box", "sphere")},
 }
 
 
+@dataclass(frozen=True, eq=False)
+class Shape:
+    """A robot or obstacle: ``point``, ``box`` (``size``: length along the heading and width
+    in 2-D, three edges in 3-D), ``circle`` or ``sphere`` (``radius``).  Obstacles have a
+    ``center`` and boxes a rotation: ``yaw`` in 2-D, a unit ``orientation`` quaternion
+    (w, x, y, z) in 3-D."""
+
+    type: str
+    center: np.ndarray | None = None
+    size: np.ndarray | None = None
+    radius: float | None = None
+    yaw: float = 0.0
+    orientation: np.ndarray | None = None
+
+
 class Scene:
     """Bounds on the robot's position, the robot's shape and the obstacles, for one system.
 
-    ``bounds_low``/``bounds_high`` are (dim,) arrays; ``robot`` and ``obstacles`` are the
-    parsed JSON dicts with NumPy arrays and defaults filled in (box ``yaw`` in 2-D, unit
-    ``orientation`` quaternion in 3-D), for plotting code.  Queries take a batch of fibre
+    ``bounds_low``/``bounds_high`` are (dim,) arrays; ``robot`` and ``obstacles`` are
+    ``Shape``s.  Queries take a batch of fibre
     elements (any batch shape) and return arrays of that shape: an unbatched element gives a
     0-d array.  Not thread-safe: queries move one FCL robot object.
     """
 
-    def __init__(self, bounds_low, bounds_high, robot, obstacles):
+    def __init__(self, bounds_low, bounds_high, robot: Shape = Shape("point"), obstacles=()):
         self.dim = len(bounds_low)
         self.bounds_low = np.asarray(bounds_low, dtype=float)
         self.bounds_high = np.asarray(bounds_high, dtype=float)
         self.robot = robot
         self.obstacles = list(obstacles)
+        for role, shapes in (("robot", [robot]), ("obstacle", self.obstacles)):
+            for shape in shapes:
+                if shape.type not in SHAPES[self.dim][role]:
+                    raise ValueError(f"a {self.dim}-D scene cannot have a {shape.type} {role}")
         self._robot = fcl.CollisionObject(_geometry(robot, self.dim))
         self._robot_radius = _bounding_radius(robot)
         self._objects = [fcl.CollisionObject(_geometry(o, self.dim), _transform(o, self.dim))
                          for o in self.obstacles]
-        self._centers = np.array([o["center"] for o in self.obstacles]).reshape(-1, self.dim)
+        self._centers = np.array([o.center for o in self.obstacles]).reshape(-1, self.dim)
         self._reach = np.array([_bounding_radius(o) for o in self.obstacles]) + self._robot_radius
         # distance the robot moves per sample in first_collision: its smallest half-size
-        self._advance = {"point": _POINT_ADVANCE, "sphere": robot.get("radius"),
-                         "box": float(np.min(robot.get("size", 0.0))) / 2}[robot["type"]]
+        self._advance = (_POINT_ADVANCE if robot.type == "point" else robot.radius
+                         if robot.type == "sphere" else float(np.min(robot.size)) / 2)
         self._collision_request = fcl.CollisionRequest()
         self._distance_request = fcl.DistanceRequest()
         self._manager = None
@@ -65,34 +83,6 @@ class Scene:
             self._manager = fcl.DynamicAABBTreeCollisionManager()
             self._manager.registerObjects(self._objects)
             self._manager.setup()
-
-    # --- JSON ----------------------------------------------------------------------------
-    @classmethod
-    def from_json(cls, obj, system, where: str = "scene") -> Scene:
-        """Parse and validate a scene for ``system``; bad input raises ``InputError``."""
-        dim = 2 if system.group.dim == 3 else 3
-        if not isinstance(obj, dict):
-            raise InputError(where, "must be an object")
-        if not isinstance(obj.get("bounds"), dict):
-            raise InputError(f"{where}.bounds", "missing or not an object with low and high")
-        low = _vector(obj["bounds"], "low", dim, f"{where}.bounds")
-        high = _vector(obj["bounds"], "high", dim, f"{where}.bounds")
-        if np.any(low > high):
-            i = int(np.argmax(low > high))
-            raise InputError(f"{where}.bounds", f"low[{i}] = {low[i]} exceeds high[{i}] = "
-                             f"{high[i]}")
-        robot = _shape(obj.get("robot", {"type": "point"}), dim, "robot", system.name,
-                       f"{where}.robot")
-        obstacles = obj.get("obstacles", [])
-        if not isinstance(obstacles, list):
-            raise InputError(f"{where}.obstacles", "must be a list")
-        return cls(low, high, robot, [_shape(o, dim, "obstacle", system.name,
-                                             f"{where}.obstacles[{i}]")
-                                      for i, o in enumerate(obstacles)])
-
-    def to_json(self) -> dict:
-        return {"bounds": {"low": self.bounds_low.tolist(), "high": self.bounds_high.tolist()},
-                "robot": _plain(self.robot), "obstacles": [_plain(o) for o in self.obstacles]}
 
     # --- states --------------------------------------------------------------------------
     def valid(self, fibre) -> np.ndarray:
@@ -201,15 +191,15 @@ class Scene:
     def _distance(self, j, rot, trans):
         """Distance from the placed robot to obstacle j, -1 when they overlap."""
         obstacle = self._objects[j]
-        if not (self.dim == 2 and self.robot["type"] == "box" == self.obstacles[j]["type"]):
+        if not (self.dim == 2 and self.robot.type == "box" == self.obstacles[j].type):
             return fcl.distance(self._robot, obstacle, self._distance_request,
                                 fcl.DistanceResult())
         if fcl.collide(self._robot, obstacle, self._collision_request, fcl.CollisionResult()):
             return -1.0
-        half, other = self.robot["size"] / 2, self.obstacles[j]
-        return min(_corner_distance(trans[:2], rot[:2, :2], half, other["center"],
-                                    _rot2(other["yaw"]), other["size"] / 2),
-                   _corner_distance(other["center"], _rot2(other["yaw"]), other["size"] / 2,
+        half, other = self.robot.size / 2, self.obstacles[j]
+        return min(_corner_distance(trans[:2], rot[:2, :2], half, other.center,
+                                    _rot2(other.yaw), other.size / 2),
+                   _corner_distance(other.center, _rot2(other.yaw), other.size / 2,
                                     trans[:2], rot[:2, :2], half))
 
     def _margins(self, fibre, exact):
@@ -287,78 +277,25 @@ def _certified(m0, m1, travel):
     return (m0 > 0) & (m1 > 0) & (m0 + m1 > travel)
 
 
-def _geometry(shape, dim):
-    kind = shape["type"]
-    if kind == "point":
+def _geometry(shape: Shape, dim):
+    if shape.type == "point":
         return fcl.Sphere(_POINT_RADIUS)
-    if kind == "box":
-        return fcl.Box(*shape["size"], 1.0) if dim == 2 else fcl.Box(*shape["size"])
-    return fcl.Sphere(shape["radius"])  # circle or sphere
+    if shape.type == "box":
+        return fcl.Box(*shape.size, 1.0) if dim == 2 else fcl.Box(*shape.size)
+    return fcl.Sphere(shape.radius)  # circle or sphere
 
 
-def _bounding_radius(shape):
-    kind = shape["type"]
-    if kind == "point":
+def _bounding_radius(shape: Shape):
+    if shape.type == "point":
         return _POINT_RADIUS
-    return float(np.linalg.norm(shape["size"])) / 2 if kind == "box" else shape["radius"]
+    return float(np.linalg.norm(shape.size)) / 2 if shape.type == "box" else shape.radius
 
 
-def _transform(obstacle, dim):
+def _transform(obstacle: Shape, dim):
     if dim == 2:
         rot = np.eye(3)
-        rot[:2, :2] = _rot2(obstacle.get("yaw", 0.0))
-        return fcl.Transform(rot, np.append(obstacle["center"], 0.0))
-    rot = (Rotation.from_quat(obstacle["orientation"], scalar_first=True).as_matrix()
-           if "orientation" in obstacle else np.eye(3))
-    return fcl.Transform(rot, obstacle["center"])
-
-
-def _shape(spec, dim, role, system_name, where):
-    """A robot or obstacle spec, validated, with arrays and defaults filled in."""
-    if not isinstance(spec, dict):
-        raise InputError(where, "must be an object")
-    allowed = _SHAPES[dim][role]
-    kind = spec.get("type")
-    if kind not in allowed:
-        raise InputError(f"{where}.type", f"must be one of {', '.join(allowed)} for the "
-                         f"{system_name}, got {kind!r}")
-    out = {"type": kind}
-    if role == "obstacle":
-        out["center"] = _vector(spec, "center", dim, where)
-    if kind == "box":
-        out["size"] = _vector(spec, "size", dim, where, positive=True)
-        if role == "obstacle" and dim == 2:
-            out["yaw"] = _number(spec.get("yaw", 0.0), f"{where}.yaw")
-        elif role == "obstacle":
-            q = (_vector(spec, "orientation", 4, where) if "orientation" in spec
-                 else np.array([1.0, 0.0, 0.0, 0.0]))
-            if not np.linalg.norm(q) > 1e-9:
-                raise InputError(f"{where}.orientation", "quaternion must be non-zero")
-            out["orientation"] = q / np.linalg.norm(q)
-    elif kind != "point":
-        if "radius" not in spec:
-            raise InputError(f"{where}.radius", "missing")
-        out["radius"] = _number(spec["radius"], f"{where}.radius", positive=True)
-    return out
-
-
-def _number(value, where, positive=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
-        raise InputError(where, f"must be a finite number, got {value!r}")
-    if positive and not value > 0:
-        raise InputError(where, f"must be positive, got {value!r}")
-    return float(value)
-
-
-def _vector(obj, key, length, where, positive=False):
-    if key not in obj:
-        raise InputError(f"{where}.{key}", "missing")
-    value = obj[key]
-    if not isinstance(value, (list, tuple)) or len(value) != length:
-        raise InputError(f"{where}.{key}", f"must be a list of {length} numbers, got {value!r}")
-    return np.array([_number(t, f"{where}.{key}[{i}]", positive) for i, t in enumerate(value)])
-
-
-def _plain(shape):
-    """A parsed shape as JSON (lists instead of arrays)."""
-    return {k: v.tolist() if isinstance(v, np.ndarray) else v for k, v in shape.items()}
+        rot[:2, :2] = _rot2(obstacle.yaw)
+        return fcl.Transform(rot, np.append(obstacle.center, 0.0))
+    rot = (Rotation.from_quat(obstacle.orientation, scalar_first=True).as_matrix()
+           if obstacle.orientation is not None else np.eye(3))
+    return fcl.Transform(rot, obstacle.center)

@@ -107,6 +107,12 @@ class Trajectory:
     def final_base(self):
         return self.base_knots[-1]
 
+    def reintegrated(self) -> Trajectory:
+        """The same controls integrated afresh (new sub-step counts, no cached pieces): what
+        an independent check of a stretched trajectory sees."""
+        return Trajectory.create(self.system, self.start_fibre, self.start_base, self.controls,
+                                 self.durations)
+
     def min_stretch(self):
         """Smallest stretch factor per piece that keeps its controls within the limits."""
         return self.system.limits.min_stretch(self.controls)
@@ -240,7 +246,7 @@ class Trajectory:
 
 def _stack(group, items):
     """Concatenate single elements and batches of one group into one batch."""
-    if group.dim == 3:
+    if group is SE2:
         params = [np.atleast_2d(g.params) for g in items]
         return group(np.concatenate(params))
     rot = [g.rotation.reshape(-1, 3, 3) for g in items]

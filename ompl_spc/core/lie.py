@@ -66,6 +66,8 @@ class SE2:
     """
 
     dim = 3
+    position_dim = 2
+    rotation_dim = 1
 
     def __init__(self, params):
         self.params = np.asarray(params)
@@ -230,6 +232,8 @@ class SE3:
     """
 
     dim = 6
+    position_dim = 3
+    rotation_dim = 3
 
     def __init__(self, rotation, translation):
         self.rotation = np.asarray(rotation)

@@ -1,0 +1,45 @@
+"""Paper Fig. 10: RRT-Correct, an OMPL planner, reaches a car's goal exactly among boxes.
+
+RRT-Correct runs in OMPL's ``SimpleSetup`` like any control planner.  The figure shows
+the paths of all nodes (every node stores its whole path from the root: a bouquet rather
+than a tree) and the tree structure.
+
+    python demos/rrt_correct.py         # saves rrt_correct.png in the current folder
+"""
+
+import sys
+from pathlib import Path
+
+from ompl import util as ou
+
+import ompl_spc
+from ompl_spc.app import figures
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "plan_car.json"
+SEED, TIME = 2, 30.0
+
+
+def main(output="rrt_correct.png"):
+    ou.RNG.setSeed(SEED)  # before any planner exists: the run is repeatable
+    ou.setLogLevel(ou.LogLevel.LOG_WARN)
+    problem = ompl_spc.load_problem(EXAMPLE)
+    ss = problem.simple_setup()
+    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    print(f"RRT-Correct: car among {len(problem.scene.obstacles)} boxes, up to {TIME:.0f} s ...")
+    ss.solve(TIME)
+    path = ompl_spc.path_to_trajectory(problem.system, ss.getSolutionPath())
+    check = problem.check(path)  # re-integrated and collision-checked, not OMPL's word
+    message = (f"{'exact' if check.exact else 'approximate'} solution, goal error "
+               f"{check.errors.worst:.1e}, {len(planner.nodes)} nodes, "
+               f"{planner.exact_connections} of {planner.corrections} corrections exact")
+    print(f"RRT-Correct: {message}")
+    fig = figures.tree_figure(problem, planner.nodes, planner.parents, path,
+                              title=f"RRT-Correct: {message}")
+    saved = figures.save(fig, output, dpi=110)
+    print(f"figure saved to {saved}")
+    return {"success": check.exact, "message": message, "figures": [saved]}
+
+
+if __name__ == "__main__":
+    sys.exit(0 if main()["success"] else 1)

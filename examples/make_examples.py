@@ -1,0 +1,63 @@
+"""Writes the example problems in this folder from fixed seeds.
+
+    python examples/make_examples.py
+
+Every command, demo, test and benchmark of the repository reads its problems from here.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ompl_spc.app import generate
+from ompl_spc.core.lie import SE2, SE3
+
+HERE = Path(__file__).resolve().parent
+
+
+def write(name, records):
+    path = HERE / name
+    if name.endswith(".jsonl"):
+        path.write_text("".join(json.dumps(r) + "\n" for r in records))
+    else:
+        path.write_text(json.dumps(records, indent=1) + "\n")
+    print(f"wrote {path.name}")
+
+
+def offset_correction(name, seed, offset):
+    """A 12-piece path from the identity whose goal is ``offset`` from its end (Figs. 7, 8)."""
+    rng = np.random.default_rng(seed)
+    system = generate.system_by_name(name, curvature=0.5)
+    start = (system.group.identity(), np.array([1.0, 0.0]))
+    trajectory = generate.random_trajectory(system, rng, pieces=12, duration=(1.0, 1.0),
+                                            start=start)
+    return generate.correction_record(trajectory, trajectory.final_fibre.compose(offset))
+
+
+def main():
+    write("correct_car.json", offset_correction("car", 3, SE2(np.array([-0.6, 0.5, 0.25]))))
+    write("correct_needle.json", offset_correction(
+        "needle", 5, SE3.exp(np.array([0.3, -0.4, 0.2, 0.15, -0.1, 0.2]))))
+    rng = np.random.default_rng(2026)
+    write("correct_free.jsonl", [generate.free_correction(name, rng)
+                                 for name in ("car", "segway", "needle") for _ in range(10)])
+    write("correct_obstacles.jsonl", [generate.obstacle_correction(name, rng)
+                                      for name in ("car", "needle") for _ in range(10)])
+    write("correct_car_obstacles.json",
+          generate.obstacle_correction("car", np.random.default_rng(4), offset=0.8))
+    write("correct_needle_obstacles.json",
+          generate.obstacle_correction("needle", np.random.default_rng(0), offset=0.5))
+    trajectories = [json.loads(line)["trajectory"]
+                    for line in (HERE / "correct_free.jsonl").read_text().splitlines()[::10]]
+    write("simulate.jsonl", trajectories)
+    write("plan_car.json", generate.planning_problem(np.random.default_rng(2)))
+    free = generate.planning_problem(np.random.default_rng(5), boxes=0)
+    del free["scene"]
+    write("plan_car_free.json", free)
+
+
+if __name__ == "__main__":
+    main()

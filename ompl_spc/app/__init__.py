@@ -1,0 +1,1 @@
+"""The application: JSON formats and files, the command line, demos and figures."""

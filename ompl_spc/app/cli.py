@@ -1,0 +1,240 @@
+"""The ``ompl-spc`` command line.
+
+Every command reads JSON, or JSON Lines when the file ends in ``.jsonl`` (one problem a
+line, one result a line, same order).  Exit status: 0 solved, 1 valid but not solved,
+2 bad input or options (one line on stderr naming the file or option, the field and what
+is wrong), 130 interrupted (Ctrl-C or SIGTERM, after writing what was done).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from ..core.errors import InputError
+from . import demos
+from .figures import check_format
+from .files import check_output, read_json_records, write_json_records
+from .interrupt import EXIT_INTERRUPTED, INTERRUPT
+
+EXIT_OK, EXIT_UNSOLVED, EXIT_BAD_INPUT = 0, 1, 2
+SEED_RANGE = 2**32
+MAX_STATES = 1_000_000  # states ``simulate --step`` may write for one trajectory
+MAX_SECONDS = 1e6
+
+
+# --- option types: each names its option and its range ----------------------------------
+def seconds(text):
+    value = _float(text)
+    if not (value > 0 and value <= MAX_SECONDS):
+        raise argparse.ArgumentTypeError(f"must be > 0 and at most {MAX_SECONDS:g} s, "
+                                         f"got {text}")
+    return value
+
+
+def seed(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 0 <= value < SEED_RANGE:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, 2^32), got {text}")
+    return value
+
+
+def step(text):
+    value = _float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _float(text):
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    return value
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one error line (naming the option) and exit status 2."""
+
+    def error(self, message):
+        print(f"ompl-spc: error: {message}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+# --- commands -----------------------------------------------------------------------------
+def _simulate(record, args):
+    from .formats import knot_states_json, parse_trajectory, state_json
+
+    trajectory = parse_trajectory(record, "")
+    system = trajectory.system
+    if args.step:
+        count = int(sum(math.ceil(d / args.step) for d in trajectory.durations)) + 1
+        if count > MAX_STATES:
+            raise InputError("--step", f"would write {count} states (at most {MAX_STATES}); "
+                             f"use --step >= {trajectory.duration / MAX_STATES:.3g} for this "
+                             f"{trajectory.duration:g} s trajectory")
+        _, fibre, base, _ = trajectory.sample(args.step)
+        states = [state_json(system, fibre[i], base[i]) for i in range(len(base))]
+    else:
+        states = knot_states_json(trajectory)
+    final = state_json(system, trajectory.final_fibre, trajectory.final_base)
+    return {"final_state": final, "states": states}, True
+
+
+def _correct(record, args):
+    from ..correction import CorrectionOptions, SolverOptions, correct
+    from .formats import correction_result_json, parse_correction_problem
+
+    problem = parse_correction_problem(record)
+    options = CorrectionOptions(SolverOptions(method=args.method), seed=args.seed)
+    result = correct(problem.trajectory, problem.goal, problem.tolerance, scene=problem.scene,
+                     original=problem.original, options=options, time_limit=args.time_budget)
+    return correction_result_json(result), result.success
+
+
+def _plan(record, args):
+    from ..bridge.planners import plan
+    from .formats import load_problem, plan_result_json
+
+    problem = load_problem(record)
+    with INTERRUPT.flag_only():
+        result, _ = plan(problem, args.planner, args.time, stop=INTERRUPT)
+    return plan_result_json(result), result.exact
+
+
+def _run_records(args, handler):
+    """Each record of the problem file through ``handler``; results written in order."""
+    try:
+        records, is_lines = read_json_records(args.problem)
+    except InputError as err:
+        return _bad_input(args.problem, err)
+    results, status = [], EXIT_OK
+    for number, record in enumerate(records, 1):
+        try:
+            if isinstance(record, InputError):
+                raise record
+            result, solved = handler(record, args)
+        except InputError as err:
+            _bad_input(args.problem, err, f"line {number}: " if is_lines else "")
+            results.append({"error": str(err)})
+            status = EXIT_BAD_INPUT
+            continue
+        except KeyboardInterrupt:
+            INTERRUPT.requested = True
+            break
+        if isinstance(record, dict) and "id" in record:
+            result = {"id": record["id"], **result}
+        results.append(result)
+        if not solved and status == EXIT_OK:
+            status = EXIT_UNSOLVED
+        if INTERRUPT.requested:
+            break
+    if results and (is_lines or status != EXIT_BAD_INPUT):
+        write_json_records(results, is_lines, args.output)
+    if INTERRUPT.requested:
+        print(f"ompl-spc: interrupted after {len(results)} of {len(records)} problems; "
+              "results written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return status
+
+
+def _bad_input(path, err, where=""):
+    print(f"ompl-spc: error: {path}: {where}{err}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _demo(args):
+    output = args.output or f"figures/{args.name}.png"
+    check_format(output)
+    check_output(output)
+    outcome = demos.run(args.name, output)
+    print(f"{args.name}: {outcome['message']}; figures saved to "
+          f"{', '.join(outcome['figures'])}")
+    return EXIT_OK if outcome["success"] else EXIT_UNSOLVED
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(prog="ompl-spc", description=__doc__.split("\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+
+    def command(name, help_text, handler):
+        sub = commands.add_parser(name, help=help_text, description=help_text,
+                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+        sub.add_argument("problem", help="JSON file, or JSON Lines when it ends in .jsonl")
+        sub.add_argument("-o", "--output", default=None,
+                         help="result file, written atomically (default: stdout)")
+        sub.set_defaults(handler=handler)
+        return sub
+
+    sim = command("simulate", "integrate a trajectory", _simulate)
+    sim.add_argument("--step", type=step, default=None,
+                     help="also sample states every STEP seconds (default: piece ends only)")
+    cor = command("correct", "symmetry path correction (Alg. 1, or Alg. 2 with a scene)",
+                  _correct)
+    cor.add_argument("--method", choices=("newton", "cg"), default="newton",
+                     help="solver for the stretch factors")
+    cor.add_argument("--seed", type=seed, default=0, help="seed of the segment selections")
+    cor.add_argument("--time-budget", type=seconds, default=2.0, help="seconds per problem")
+    pln = command("plan", "plan with RRT-Correct or an OMPL control planner", _plan)
+    pln.add_argument("--planner", default="rrt-correct",
+                     help="rrt-correct, rrt, kpiece, est, rrt+spc, kpiece+spc, est+spc")
+    pln.add_argument("--time", type=seconds, default=10.0, help="seconds per problem")
+    pln.add_argument("--seed", type=seed, default=None,
+                     help="seeds OMPL's random numbers (with SEED + 1: OMPL refuses 0)")
+
+    demo = commands.add_parser("demo", help="run a demo and save its figures",
+                               description="run a demo (a script in demos/) and save its "
+                               "figures", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    demo.add_argument("name", choices=demos.names())
+    demo.add_argument("-o", "--output", default=None,
+                      help="main figure file; its suffix sets the format "
+                      "(default: figures/NAME.png)")
+    demo.set_defaults(run=_demo)
+    return parser
+
+
+def _check_options(args):
+    """Checks that need more than one option's text, before any work starts."""
+    if getattr(args, "planner", None) is not None:
+        from ..bridge.planners import check_planner_name
+
+        check_planner_name(args.planner)
+    if getattr(args, "output", None) is not None and args.command != "demo":
+        check_output(args.output)
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        _check_options(args)
+    except InputError as err:
+        print(f"ompl-spc: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    INTERRUPT.install()
+    if args.command in ("plan", "demo"):
+        from ompl import util as ou
+
+        ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines go to stdout
+        if getattr(args, "seed", None) is not None:
+            ou.RNG.setSeed(args.seed + 1)  # before any planner or sampler exists
+    try:
+        if hasattr(args, "run"):
+            return args.run(args)
+        return _run_records(args, args.handler)
+    except InputError as err:
+        print(f"ompl-spc: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("ompl-spc: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,292 @@
+"""Figures of paths, corrections, scenes and planner trees (matplotlib), for the demos.
+
+One style throughout, after the paper: the original plan dashed grey, the projected path
+dotted, the corrected path solid blue over its stretched segments in bold red, obstacles
+grey, the start a square and the goal a star.  Planar figures are sized to their content
+with equal axes; 3-D figures get equal scales on every axis.
+
+    from ompl_spc.app import figures
+    fig, ax = figures.planar_axes(points)
+    figures.draw_path(ax, trajectory, "corrected")
+    figures.finish(ax, "title")
+    figures.save(fig, "figure.png")
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import InputError
+from ..core.lie import SE2
+from .files import atomic_path
+
+SAMPLE_STEP = 0.02  # s between drawn states
+STYLES = {
+    "original": dict(ls="--", color="0.45", lw=1.3, label="original plan"),
+    "projected": dict(ls=":", color="0.3", lw=1.5, label="projected path"),
+    "initial": dict(ls="--", color="0.45", lw=1.3, label="initial path"),
+    "corrected": dict(ls="-", color="C0", lw=1.6, label="corrected path", zorder=4),
+    "executed": dict(ls="-", color="C2", lw=2.0, label="executed path", zorder=5),
+    "solution": dict(ls="-", color="C3", lw=2.4, label="solution", zorder=5),
+    "tree": dict(ls="-", color="C0", lw=0.6, alpha=0.45, label="tree (paths of all nodes)"),
+}
+STRETCHED = dict(color="C3", lw=5.0, alpha=0.75, solid_capstyle="butt", zorder=3,
+                 label="stretched segments")
+OBSTACLE = dict(color="0.65", zorder=1)
+
+
+def pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")  # demos save files; no screen is needed
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def supported_formats() -> set[str]:
+    plt = pyplot()
+    figure = plt.figure()
+    formats = set(figure.canvas.get_supported_filetypes())
+    plt.close(figure)
+    return formats
+
+
+def check_format(path, option="-o/--output"):
+    """Refuse a figure file whose suffix matplotlib cannot write, naming the formats."""
+    suffix = Path(path).suffix.lstrip(".").lower()
+    formats = supported_formats()
+    if suffix not in formats:
+        given = f"{suffix!r}" if suffix else "a file without a suffix"
+        raise InputError(option, f"cannot write a figure as {given}; use one of "
+                         f"{', '.join(sorted(formats))}")
+
+
+def positions(trajectory, step=SAMPLE_STEP):
+    """Positions along a trajectory (N, dim) and the piece index of each sample."""
+    _, fibre, _, piece = trajectory.sample(step)
+    return np.real(np.asarray(fibre.translation)), piece
+
+
+# --- axes ---------------------------------------------------------------------------------
+def planar_axes(points, width=7.5, margin=0.08, max_aspect=2.5):
+    """A figure sized to the extent of ``points`` (equal axes, no empty bands)."""
+    plt = pyplot()
+    points = np.asarray(points).reshape(-1, 2)
+    low, high = points.min(0), points.max(0)
+    span = np.maximum(high - low, 1e-6)
+    pad = margin * span.max()
+    low, high = low - pad, high + pad
+    aspect = float(np.clip((high[1] - low[1]) / (high[0] - low[0]), 1 / max_aspect, max_aspect))
+    fig, ax = plt.subplots(figsize=(width, width * aspect * 0.92 + 0.6))
+    center, half = (low + high) / 2, (high - low) / 2
+    if half[1] / half[0] < aspect:  # widen the short side to keep the axes equal
+        half[1] = half[0] * aspect
+    else:
+        half[0] = half[1] / aspect
+    ax.set_xlim(center[0] - half[0], center[0] + half[0])
+    ax.set_ylim(center[1] - half[1], center[1] + half[1])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    return fig, ax
+
+
+def spatial_axes(points, size=7.5, margin=0.05):
+    """A 3-D figure with equal scales on every axis over the extent of ``points``."""
+    plt = pyplot()
+    fig = plt.figure(figsize=(size, size * 0.9))
+    ax = fig.add_subplot(projection="3d")
+    points = np.asarray(points).reshape(-1, 3)
+    low, high = points.min(0), points.max(0)
+    pad = margin * max(float(np.max(high - low)), 1e-6)
+    low, high = low - pad, high + pad
+    for set_lim, lo, hi in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), low, high):
+        set_lim(lo, hi)
+    ax.set_box_aspect(high - low)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    return fig, ax
+
+
+# --- elements -------------------------------------------------------------------------------
+def draw_path(ax, trajectory, kind="corrected", step=SAMPLE_STEP, **style):
+    points, _ = positions(trajectory, step)
+    return ax.plot(*points.T, **{**STYLES[kind], **style})
+
+
+def draw_stretched(ax, trajectory, stretched, step=SAMPLE_STEP):
+    """The stretched pieces of ``trajectory`` (``CorrectionResult.stretched``), bold."""
+    points, piece = positions(trajectory, step)
+    label = STRETCHED["label"]
+    for item in stretched:
+        rows = np.nonzero(piece == item.piece)[0]
+        if rows.size == 0:
+            continue
+        rows = np.concatenate([[max(rows[0] - 1, 0)], rows])
+        ax.plot(*points[rows].T, **{**STRETCHED, "label": label})
+        label = None
+
+
+def draw_scene(ax, scene, bounds=False):
+    """Obstacles (2-D boxes and circles, 3-D spheres and boxes), one legend entry."""
+    from matplotlib.patches import Circle, Polygon
+
+    label = "obstacles"
+    if scene.dim == 2:
+        for obstacle in scene.obstacles:
+            if obstacle.type == "circle":
+                patch = Circle(obstacle.center, obstacle.radius, **OBSTACLE, label=label)
+            else:
+                corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * obstacle.size / 2
+                pose = SE2(np.array([*obstacle.center, obstacle.yaw]))
+                patch = Polygon(pose.act(corners), **OBSTACLE, label=label)
+            ax.add_patch(patch)
+            label = None
+        if bounds:
+            low, high = scene.bounds_low, scene.bounds_high
+            ax.plot([low[0], high[0], high[0], low[0], low[0]],
+                    [low[1], low[1], high[1], high[1], low[1]], "-", color="0.2", lw=0.8,
+                    label="scene bounds")
+        return
+    u, w = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+    for obstacle in scene.obstacles:
+        c = obstacle.center
+        r = obstacle.radius if obstacle.type == "sphere" else float(np.max(obstacle.size)) / 2
+        ax.plot_surface(c[0] + r * np.cos(u) * np.sin(w), c[1] + r * np.sin(u) * np.sin(w),
+                        c[2] + r * np.cos(w), color="0.6", alpha=0.3, linewidth=0)
+    if scene.obstacles:  # surfaces make poor legend entries: a proxy marker
+        ax.plot([], [], [], "o", color="0.6", ms=9, label=label)
+
+
+def scene_points(scene):
+    """Points that bound the obstacles, for sizing axes."""
+    out = []
+    for o in scene.obstacles:
+        reach = o.radius if o.radius is not None else float(np.linalg.norm(o.size)) / 2
+        out += [o.center - reach, o.center + reach]
+    return np.array(out).reshape(-1, scene.dim)
+
+
+def draw_robot(ax, pose, size=(0.4, 0.2), **style):
+    """A planar robot as a rectangle (length along the heading) at an SE(2) pose."""
+    length, width = size
+    corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) * [length / 2, width / 2]
+    ax.plot(*pose.act(corners).T, **style)
+
+
+def mark_start_goal(ax, start_position, goal_position):
+    start, goal = np.ravel(start_position), np.ravel(goal_position)
+    ax.plot(*start[:, None], "s", color="k", ms=8, label="start", zorder=6)
+    ax.plot(*goal[:, None], "*", color="k", ms=14, label="goal", zorder=6)
+
+
+def draw_tree(ax, nodes, step=0.05):
+    """RRT-Correct's tree: every node's whole path from the root (the paper's bouquet)."""
+    label = STYLES["tree"]["label"]
+    for path in nodes:
+        if path.n_pieces:
+            draw_path(ax, path, "tree", step=step, label=label)
+            label = None
+
+
+def finish(ax, title, legend_loc="best"):
+    ax.set_title(title, fontsize=10)
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles))
+    ax.legend(unique.values(), unique.keys(), loc=legend_loc, fontsize=8)
+
+
+def save(fig, path, dpi=120):
+    """Save atomically (a temporary file beside ``path``, then renamed)."""
+    path = Path(path)
+    check_format(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    with atomic_path(path) as temporary:
+        fig.savefig(temporary, dpi=dpi, format=path.suffix.lstrip(".").lower())
+    pyplot().close(fig)
+    return str(path)
+
+
+# --- whole figures --------------------------------------------------------------------------
+def summary(result) -> str:
+    """One line on a ``CorrectionResult``."""
+    if not result.success:
+        return f"FAILED ({result.message}) after {1e3 * result.time_s:.1f} ms"
+    orientation = ("" if result.errors.orientation is None
+                   else f" / {result.errors.orientation:.1e} rad")
+    return (f"reached, error {result.errors.position:.1e} m{orientation}, "
+            f"{len(result.stretched)} segments stretched, {1e3 * result.time_s:.1f} ms "
+            f"({result.stage} stage)")
+
+
+def correction_figure(problem, result, name=None):
+    """A correction problem and its result: obstacles, the original plan and the projected
+    path (or the initial path), the corrected path over its stretched segments, start and
+    goal."""
+    trajectory = problem.trajectory
+    original = problem.original
+    paths = [trajectory] + ([original] if original is not None else [])
+    if result.success:
+        paths.append(result.trajectory)
+    points = np.concatenate([positions(p)[0] for p in paths])
+    if problem.scene is not None and problem.scene.obstacles:
+        points = np.concatenate([points, scene_points(problem.scene)])
+    planar = trajectory.group is SE2
+    fig, ax = planar_axes(points) if planar else spatial_axes(points)
+    if problem.scene is not None:
+        draw_scene(ax, problem.scene)
+    if original is not None:
+        draw_path(ax, original, "original")
+        draw_path(ax, trajectory, "projected")
+    else:
+        draw_path(ax, trajectory, "initial")
+    if result.success:
+        draw_stretched(ax, result.trajectory, result.stretched)
+        draw_path(ax, result.trajectory, "corrected")
+    mark_start_goal(ax, trajectory.start_fibre.translation, problem.goal.position)
+    if planar:
+        draw_robot(ax, trajectory.start_fibre, color="k", lw=1.2)
+        if result.success:
+            draw_robot(ax, result.trajectory.final_fibre, color="C0", lw=1.2)
+    finish(ax, f"{name or trajectory.system.name}: {summary(result)}")
+    return fig
+
+
+def tree_figure(problem, nodes, parents, solution=None, title=""):
+    """RRT-Correct's search (paper Fig. 10): left, every node's whole path from the root
+    (the bouquet); right, the tree, each node's end joined to the node it was extended
+    from."""
+    plt = pyplot()
+    scene = problem.scene
+    fig, axes = plt.subplots(1, 2, figsize=(13, 6.6))
+    ends = np.array([np.real(np.ravel(t.final_fibre.translation)) for t in nodes])
+    for ax, panel in zip(axes, ("bouquet", "tree")):
+        if scene is not None:
+            draw_scene(ax, scene, bounds=True)
+        if panel == "bouquet":
+            draw_tree(ax, nodes)
+        else:
+            label = "tree edges"
+            for child, parent in enumerate(parents):
+                if parent >= 0:
+                    ax.plot(*ends[[parent, child]].T, "-", color="C0", lw=0.8, label=label)
+                    label = None
+            ax.plot(*ends.T, ".", color="C0", ms=4, label=f"nodes ({len(nodes)})")
+        if solution is not None:
+            draw_path(ax, solution, "solution", step=0.05)
+        mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
+        low, high = problem.sampling_bounds
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(low[1], high[1])
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        finish(ax, "paths of all nodes (bouquet)" if panel == "bouquet"
+               else "tree structure", legend_loc="upper left")
+    fig.suptitle(title)
+    return fig

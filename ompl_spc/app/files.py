@@ -1,0 +1,108 @@
+"""Reading problem files and writing results: JSON or JSON Lines in, atomic writes out.
+
+A result file is written to a temporary file in its folder and renamed over the target,
+so a failed or interrupted run never leaves a half-written file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ..core.errors import InputError
+
+
+def read_json_records(path):
+    """Problems from a JSON file, or one per line from a ``.jsonl`` file: (records, is_lines).
+
+    In JSON Lines a line that is not JSON becomes an ``InputError`` in its place, so the
+    other lines still get their results in order; blank lines are skipped.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except IsADirectoryError:
+        raise InputError("", f"{path} is a folder, not a problem file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        reason = getattr(err, "strerror", None) or "not a text file"
+        raise InputError("", f"cannot read {path}: {reason}") from None
+    if path.suffix == ".jsonl":
+        records = []
+        for line in text.splitlines():
+            if line.strip():
+                try:
+                    records.append(_loads(line))
+                except InputError as err:
+                    records.append(err)
+        if not records:
+            raise InputError("", f"{path} holds no problems (an empty JSON Lines file)")
+        return records, True
+    return [_loads(text)], False
+
+
+def _loads(text):
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise InputError("", f"invalid JSON ({err.msg} at line {err.lineno} column "
+                         f"{err.colno})") from None
+    except RecursionError:
+        raise InputError("", "invalid JSON (nested too deeply)") from None
+
+
+def check_output(path, option="-o/--output") -> Path:
+    """An output file path that can be written: not a folder; its folder is created when
+    missing; refused with the reason otherwise."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(option, f"{path} is a folder; give a file name")
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InputError(option, f"cannot create the folder {folder}: {err.strerror}") from None
+    if not os.access(folder, os.W_OK):
+        raise InputError(option, f"cannot write into {folder}: permission denied")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise InputError(option, f"cannot overwrite {path}: permission denied")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary path beside ``path`` (same suffix) that replaces it on success."""
+    path = Path(path)
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix,
+                                     dir=path.parent)
+    os.close(fd)
+    try:
+        yield temporary
+        os.replace(temporary, path)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(temporary)
+
+
+def write_text_atomically(path, text: str):
+    with atomic_path(path) as temporary:
+        Path(temporary).write_text(text)
+
+
+def records_text(records, is_lines) -> str:
+    if is_lines:
+        return "".join(json.dumps(r) + "\n" for r in records)
+    return json.dumps(records[0], indent=1) + "\n"
+
+
+def write_json_records(records, is_lines, out=None):
+    """Results as JSON (one record) or JSON Lines, to ``out`` (atomically) or stdout."""
+    text = records_text(records, is_lines)
+    if out is None:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    else:
+        write_text_atomically(out, text)

@@ -1,0 +1,134 @@
+"""SPC as the post-processor OMPL's control planners lack (they stop at approximate
+solutions): close the base gap with a transition piece, then the fibre gap with SPC with
+obstacles, verify, and hand back a ``PathControl`` that reaches the goal exactly.
+
+``PlannerThenSPC`` wraps any OMPL control planner the same way, so that ``Benchmark``
+can compare "planner then SPC" (``rrt+spc``, ``kpiece+spc``) with the planners alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from ompl import base as ob
+
+from ..core.base_control import transition
+from ..core.errors import CorrectionFailed
+from ..core.goal import Goal
+from ..core.trajectory import Trajectory
+from ..correction import CorrectionOptions, CorrectionResult, Status, correct
+from .goal_region import GoalRegion
+from .space_information import system_of
+from .spaces import path_to_trajectory, state_to_fibre_base, trajectory_to_path
+
+TRANSITION_RATE = 0.4  # of the control limits: leaves SPC room to shorten the added piece
+RETRYABLE = (Status.BUDGET_EXHAUSTED, Status.NO_PROGRESS, Status.BLOCKED, Status.NOT_VERIFIED)
+
+
+class SymmetryPathCorrector:
+    """Corrects a path of any OMPL control planner so that it reaches a goal state exactly.
+
+    Made with the space information of ``Problem.simple_setup()`` (it knows the system and
+    the scene).  ``correct(path, goal_state)`` takes an ``oc.PathControl`` and an OMPL goal
+    state and returns a new ``oc.PathControl`` from the same start that reaches the goal's
+    pose and base (v, omega) within ``tolerance`` (metres, radians, base units) and is
+    collision free, checked by re-integrating its controls.  The path is first given one
+    transition piece that brings its base to the goal's, then corrected by SPC.  A failed
+    attempt that more work could fix (budget, progress, obstacles) is tried again, up to
+    ``attempts`` times, with twice the time and another seed each time; when none succeeds
+    it raises ``CorrectionFailed`` (``reason``, and ``result`` with the errors reached).
+    """
+
+    def __init__(self, si, tolerance=0.01, options: CorrectionOptions | None = None,
+                 time_limit=2.0, attempts=3):
+        self.si = si
+        self.system = system_of(si)
+        self.scene = getattr(si, "scene", None)
+        self.tolerance = float(tolerance)
+        self.options = options or CorrectionOptions()
+        self.time_limit = time_limit
+        self.attempts = attempts
+        self.last_result: CorrectionResult | None = None
+
+    def correct(self, path, goal_state):
+        goal = Goal(*state_to_fibre_base(self.system, goal_state))
+        trajectory = self.correct_trajectory(path_to_trajectory(self.system, path), goal)
+        return trajectory_to_path(self.si, trajectory)
+
+    def correct_trajectory(self, trajectory: Trajectory, goal: Goal, stop=None) -> Trajectory:
+        """The same on a ``Trajectory`` and a ``Goal``; returns the verified trajectory.
+        ``stop`` (a callable such as an OMPL termination condition) ends the work early."""
+        end_base = goal.base_from(trajectory.final_base)
+        if np.any(trajectory.final_base != end_base):
+            controls, durations = transition(self.system.limits, trajectory.final_base,
+                                             end_base, rate=TRANSITION_RATE)
+            trajectory = Trajectory.create(
+                self.system, trajectory.start_fibre, trajectory.start_base,
+                np.concatenate([trajectory.controls, controls[None]]),
+                np.concatenate([trajectory.durations, durations[None]]))
+        for attempt in range(self.attempts):
+            options = replace(self.options, seed=self.options.seed + attempt)
+            result = correct(trajectory, goal, self.tolerance, scene=self.scene,
+                             options=options, time_limit=self.time_limit * 2**attempt,
+                             stop=stop)
+            self.last_result = result
+            if (result.success or result.status not in RETRYABLE
+                    or (stop is not None and stop())):
+                break
+        if not result.success:
+            raise CorrectionFailed(result.message, result)
+        return result.trajectory
+
+
+class PlannerThenSPC(ob.Planner):
+    """An OMPL control planner run towards a coarse goal, its path then corrected by SPC.
+
+    ``inner`` is a planner factory ``si -> planner`` (e.g. ``oc.RRT``); ``coarse`` is the
+    threshold of the goal the inner planner plans to (the goal's distance).  Reports an
+    exact solution only for a verified correction, else the inner planner's path as an
+    approximate one.
+    """
+
+    def __init__(self, si, inner, coarse=1.0, tolerance=None, name=None,
+                 options: CorrectionOptions | None = None):
+        self.inner = inner(si)
+        super().__init__(si, name or f"{self.inner.getName()}+SPC")
+        self.coarse = coarse
+        self.tolerance = tolerance
+        self.options = options or CorrectionOptions()
+        self.corrected = False
+
+    def clear(self):
+        super().clear()
+        self.inner.clear()
+        self.corrected = False
+
+    def solve(self, ptc):
+        si = self.getSpaceInformation()
+        pdef = self.getProblemDefinition()
+        region = pdef.getGoal()
+        system = system_of(si)
+        tolerance = self.tolerance if self.tolerance is not None else region.getThreshold()
+        coarse = ob.ProblemDefinition(si)
+        coarse.addStartState(self.getPlannerInputStates().nextStart())
+        coarse.setGoal(GoalRegion(si, system, region.goal, self.coarse))
+        self.inner.setProblemDefinition(coarse)
+        self.inner.setup()
+        self.inner.solve(ptc)
+        if not coarse.hasSolution():
+            return ob.PlannerStatus(ob.PlannerStatus.TIMEOUT)
+        path = coarse.getSolutionPath()
+        raw = path_to_trajectory(system, path)
+        corrector = SymmetryPathCorrector(si, tolerance, self.options, attempts=1)
+        try:
+            fixed = corrector.correct_trajectory(raw, region.goal, stop=ptc)
+        except CorrectionFailed:
+            pdef.addSolutionPath(trajectory_to_path(si, raw), True,
+                                 float(region.distanceGoal(path.getState(path.getStateCount()
+                                                                          - 1))),
+                                 self.getName())
+            return ob.PlannerStatus(ob.PlannerStatus.APPROXIMATE_SOLUTION)
+        self.corrected = True
+        pdef.addSolutionPath(trajectory_to_path(si, fixed), False, 0.0, self.getName())
+        return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)

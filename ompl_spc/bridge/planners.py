@@ -1,0 +1,79 @@
+"""Planning a problem with RRT-Correct or an OMPL control planner, by name, with a result
+verified independently of the planner: the returned controls are re-integrated and checked
+against the goal and the scene (OMPL's ``PathControl.check()`` re-propagates in whole
+steps, so it rejects stretched paths that are exact)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from ompl import base as ob
+from ompl import control as oc
+
+from ..core.errors import InputError
+from ..core.trajectory import Trajectory
+from .corrector import PlannerThenSPC
+from .problem import PathCheck, Problem
+from .rrt_correct import RRTCorrect
+from .spaces import path_to_trajectory
+
+PLANNERS = {
+    "rrt-correct": RRTCorrect,
+    "rrt": oc.RRT,
+    "kpiece": oc.KPIECE1,
+    "est": oc.EST,
+    "rrt+spc": lambda si: PlannerThenSPC(si, oc.RRT),
+    "kpiece+spc": lambda si: PlannerThenSPC(si, oc.KPIECE1),
+    "est+spc": lambda si: PlannerThenSPC(si, oc.EST),
+}
+UNUSABLE = {"sst": "oc.SST has no constructor in the ompl 2.0.1 Python bindings",
+            "pdst": "oc.PDST has no constructor in the ompl 2.0.1 Python bindings"}
+
+
+def make_planner(name, si):
+    check_planner_name(name)
+    return PLANNERS[name](si)
+
+
+def check_planner_name(name, option="--planner"):
+    if name in UNUSABLE:
+        raise InputError(option, f"{name}: {UNUSABLE[name]}")
+    if name not in PLANNERS:
+        raise InputError(option, f"unknown planner {name!r}; expected one of "
+                         f"{', '.join(PLANNERS)}")
+
+
+@dataclass
+class PlanResult:
+    """``solved``: the planner returned a path (exact or approximate, OMPL's word);
+    ``check`` (None when unsolved) is ours: ``exact`` only when the re-integrated path
+    reaches the goal at the tolerance and is collision free."""
+
+    planner: str
+    solved: bool
+    time_s: float
+    trajectory: Trajectory | None = None
+    check: PathCheck | None = None
+
+    @property
+    def exact(self) -> bool:
+        return self.check is not None and self.check.exact
+
+
+def plan(problem: Problem, planner_name="rrt-correct", time_limit=10.0, stop=None):
+    """Solve ``problem`` within ``time_limit`` s, or until ``stop()`` (a callable) is True;
+    returns (``PlanResult``, planner)."""
+    ss = problem.simple_setup()
+    planner = make_planner(planner_name, ss.getSpaceInformation())
+    ss.setPlanner(planner)
+    ptc = ob.timedPlannerTerminationCondition(float(time_limit))
+    if stop is not None:
+        ptc = ob.plannerOrTerminationCondition(ptc, ob.PlannerTerminationCondition(stop))
+    start = time.perf_counter()
+    solved = bool(ss.solve(ptc))
+    elapsed = time.perf_counter() - start
+    if not solved:
+        return PlanResult(planner_name, False, elapsed), planner
+    trajectory = path_to_trajectory(problem.system, ss.getSolutionPath())
+    return PlanResult(planner_name, True, elapsed, trajectory, problem.check(trajectory)), planner

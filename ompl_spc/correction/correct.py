@@ -1,0 +1,103 @@
+"""``correct``: the one entry point of symmetry path correction.
+
+Without a scene: Algorithm 1.  With a scene: Algorithm 1 first, kept when its output is
+collision free (the cheap, common case); otherwise Algorithm 2 on a share of the budget,
+then the re-stretching search on the rest.  Every stage's output is verified
+independently (``verify``) and only a verified output is a success.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..core import checks
+from ..core.goal import Goal
+from ..core.trajectory import Trajectory
+from .budget import Budget
+from .obstacles import correct_with_obstacles
+from .options import CorrectionOptions
+from .passes import correct_free
+from .plan import Plan
+from .residual import GoalResidual
+from .result import CorrectionResult, StageOutcome, Status
+from .search import restretch_search
+from .verify import Verification, verify
+
+
+def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None,
+            original: Trajectory | None = None, options: CorrectionOptions | None = None,
+            time_limit: float = 2.0, max_iterations: int | None = None,
+            stop=None) -> CorrectionResult:
+    """Correct ``trajectory`` so that its end reaches ``goal`` by stretching its segments.
+
+    ``goal`` is a ``Goal`` (a point goal leaves the orientation free) or a fibre element
+    (a full pose).  With a ``scene`` obstacles are avoided, with ``original`` (default:
+    ``trajectory``) as the reference path of Algorithm 2.  The work budget is
+    ``max_iterations`` solver iterations (None: unbounded; counted work makes a run
+    repeatable) and ``time_limit`` seconds; ``stop`` (a callable, e.g. an OMPL termination
+    condition) ends it early when it returns True.  Never raises for a path that cannot be
+    corrected: the result says why, and only a verified output is a success.
+    """
+    began = time.perf_counter()
+    goal = goal if isinstance(goal, Goal) else Goal(goal)
+    options = options or CorrectionOptions()
+    checks.positive(tolerance, "tolerance")
+    checks.positive(time_limit, "time_limit")
+    if max_iterations is not None:
+        checks.integer(max_iterations, "max_iterations", low=0)
+    rng = np.random.default_rng(options.seed)
+    budget = Budget(time_limit, max_iterations, stop)
+    residual = GoalResidual.of(goal)
+    solver = options.solver
+
+    def finish(stage, outcome: StageOutcome, check: Verification | None, closest=None):
+        if check is not None and check.ok:
+            output = outcome.plan.trajectory
+            return CorrectionResult(True, Status.REACHED, outcome.message, output, check.errors,
+                                    outcome.passes, budget.used, time.perf_counter() - began,
+                                    stage, outcome.plan.stretched_pieces(trajectory))
+        status = outcome.status
+        message = outcome.message
+        if check is not None:
+            if status == Status.REACHED:
+                status = Status.NOT_VERIFIED
+            message = "; ".join(m for m in (message, check.reason)
+                                if m and m != "reached the goal")
+        errors = goal.errors(trajectory.final_fibre,
+                             trajectory.final_base if goal.fixes_base else None)
+        return CorrectionResult(False, status, message, trajectory, errors, outcome.passes,
+                                budget.used, time.perf_counter() - began, stage,
+                                closest=closest)
+
+    if scene is not None and not bool(np.all(scene.valid(trajectory.start_fibre))):
+        return finish("free", StageOutcome(Plan.of(trajectory), 0, Status.START_IN_COLLISION,
+                                           "the start state is in collision"), None)
+    checked = []  # (trajectory, verification) of every stage's output, for ``closest``
+
+    def check(trajectory_out) -> Verification:
+        verification = verify(trajectory, trajectory_out, goal, tolerance, scene)
+        checked.append((trajectory_out, verification))
+        return verification
+
+    outcome = correct_free(Plan.of(trajectory), residual, tolerance, solver, rng, budget,
+                           trajectory)
+    stage, verification = "free", check(outcome.plan.trajectory)
+    if scene is not None and not verification.ok:
+        stage = "obstacles"
+        outcome = correct_with_obstacles(trajectory, residual, tolerance, solver,
+                                         options.obstacles, rng,
+                                         budget.portion(1.0 - options.search.share), scene,
+                                         trajectory if original is None else original)
+        verification = check(outcome.plan.trajectory)
+        if not verification.ok and options.search.share > 0 and not budget.exhausted():
+            stage = "search"
+            outcome = restretch_search(trajectory, residual, tolerance, solver, options.search,
+                                       rng, budget, lambda plan: check(plan.trajectory).ok)
+            verification = checked[-1][1] if outcome.status == Status.REACHED else None
+    if verification is not None and verification.ok:
+        return finish(stage, outcome, verification)
+    admissible = [(v.errors.worst, t) for t, v in checked if not v.problem]
+    closest = min(admissible, key=lambda pair: pair[0])[1] if admissible else None
+    return finish(stage, outcome, verification, closest)

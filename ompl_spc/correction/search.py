@@ -1,0 +1,47 @@
+"""A sampling search over stretch factors, for obstacles Algorithm 2 does not get round.
+
+Not in the paper: free SPC (Algorithm 1) from random log-normal re-stretchings of the whole
+path (same base curve, so any output is still a symmetry correction of the input), until
+an output is accepted (it reaches the goal and is collision free).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from ..core.trajectory import Trajectory
+from .budget import Budget
+from .options import SearchOptions, SolverOptions
+from .passes import correct_free
+from .plan import Plan
+from .residual import GoalResidual
+from .result import StageOutcome, Status
+
+SPREADS = (0.2, 0.4, 0.7)  # log-normal spreads of the random re-stretchings, in turn
+
+
+def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
+                     solver: SolverOptions, options: SearchOptions, rng, budget: Budget,
+                     accept) -> StageOutcome:
+    """Free SPC from randomly stretched copies of the input ``trajectory`` until
+    ``accept(plan)`` takes an output; at most ``options.trials`` trials, within the budget."""
+    plan = Plan.of(trajectory)
+    low = np.maximum(trajectory.min_stretch(), 1e-3) * (1.0 + 1e-9)
+    every = np.arange(trajectory.n_pieces)
+    quick = replace(solver, last_resort=False)
+    for trial in range(options.trials):
+        if budget.exhausted():
+            return StageOutcome(plan, trial, Status.BUDGET_EXHAUSTED,
+                                "work or time budget exhausted")
+        spread = SPREADS[trial % len(SPREADS)]
+        factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low,
+                          solver.max_stretch)
+        outcome = correct_free(plan.stretched(every, factors), residual, tolerance, quick, rng,
+                               budget, trajectory)
+        if accept(outcome.plan):
+            return StageOutcome(outcome.plan, outcome.passes, Status.REACHED,
+                                f"reached the goal after {trial + 1} re-stretchings")
+    return StageOutcome(plan, options.trials, Status.BLOCKED,
+                        f"no collision-free correction in {options.trials} re-stretchings")

@@ -1,0 +1,182 @@
+"""Solvers for the stretch factors of chosen segments, on a ``StretchModel``.
+
+Each returns a ``Solution``: the factors (one per stretched segment, in the model's order)
+and the residual distance they reach.  All keep the factors within [low, high] (the
+control limits bound how much a segment may be shortened) and spend one unit of the
+``Budget`` per iteration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares, minimize
+
+from ..core.trajectory import StretchModel, suffix_products
+from .residual import GoalResidual, distance
+
+
+@dataclass(frozen=True)
+class Solution:
+    factors: np.ndarray
+    distance: float
+
+
+def _step_to_bounds(c, step, low, high):
+    """Largest fraction (<= 1) of ``step`` that keeps c strictly inside (low, high)."""
+    down, up = step < 0, step > 0
+    return min(1.0, float(np.min(0.95 * (low - c)[down] / step[down], initial=np.inf)),
+               float(np.min(0.95 * (high - c)[up] / step[up], initial=np.inf)))
+
+
+def _gauss_newton_step(jac, r):
+    """Newton's step when ``jac`` is square and regular (a plain solve, the usual case), else
+    the minimum-norm least-squares step."""
+    if jac.shape[0] == jac.shape[1]:
+        try:
+            return np.linalg.solve(jac, -r)
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.lstsq(jac, -r, rcond=None)[0]
+
+
+def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, max_iter=30, c0=None,
+                 give_up=True, budget=None):
+    """Bounded Gauss-Newton on the residual with a backtracking line search.
+
+    With dim G segments the step is Newton's; with more it is the minimum-norm step, which
+    spreads the correction over all segments.  Factors at a bound are held there.  With
+    ``give_up`` it stops once three iterations cut the distance by less than 10 %.
+    """
+    c = np.ones(len(model.indices)) if c0 is None else np.array(c0, dtype=float)
+    low = np.broadcast_to(low, c.shape)
+    high = np.broadcast_to(high, c.shape)
+    final, body = model.final_and_jacobian(c)
+    r = residual.residual(final)
+    dist = distance(r)
+    history = [dist]
+    for _ in range(max_iter):
+        if dist <= stop or (give_up and len(history) > 3 and dist > 0.9 * history[-4]):
+            break  # converged, or stalled (bounds or a poor selection): let the caller move on
+        if budget is not None:
+            if budget.exhausted():
+                break
+            budget.spend()
+        jac = residual.jacobian(final, body, r)
+        free = (c > low * 1.0001) & (c < high * 0.9999)
+        step = np.zeros_like(c)
+        step[free] = _gauss_newton_step(jac[:, free], r)
+        norm = np.max(np.abs(step), initial=0.0)
+        if norm == 0.0:
+            break
+        if norm > 1.0:  # trust region in stretch factors
+            step /= norm
+        alpha = _step_to_bounds(c, step, low, high)
+        blocked = alpha < 1e-3  # a factor sits at its bound: step onto it instead
+        if blocked:
+            alpha = 1.0
+        for _ in range(8):
+            trial = c + alpha * step
+            if blocked:
+                trial = np.clip(trial, low, high)
+            trial_final, trial_body = model.final_and_jacobian(trial)
+            trial_r = residual.residual(trial_final)
+            if distance(trial_r) < dist:
+                break
+            alpha *= 0.5
+        else:
+            break
+        c, final, body, r = trial, trial_final, trial_body, trial_r
+        dist = distance(r)
+        history.append(dist)
+    return Solution(c, dist)
+
+
+def solve_continued(model: StretchModel, residual: GoalResidual, low, high, stop, rng, stage=0.5,
+                    restarts=4, last_resort=True, budget=None):
+    """Newton towards goals on the geodesic from the current end to the goal, warm-started.
+
+    Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
+    so each Newton solve starts close to its solution; it stops at a stage it cannot reach.
+    Then, while the goal is not reached, Newton from ``restarts`` random factors in
+    [max(low, 0.5), 2] (seeded), and last scipy's least squares.
+    """
+    group = model.group
+    start = group.from_matrix(model.final(np.ones(len(model.indices))))
+    goal = group.from_matrix(residual.goal_matrix)
+    gap = start.inverse().compose(goal).log()
+    stages = max(1, int(np.ceil(np.linalg.norm(gap) / stage)))
+    c = np.ones(len(model.indices))
+    for k in range(1, stages + 1):
+        target = start.compose(group.exp(gap * (k / stages)))
+        trial = solve_newton(model, residual.towards(target), low, high,
+                             stop if k == stages else 10 * stop, c0=c, max_iter=60,
+                             give_up=False, budget=budget)
+        if trial.distance > 0.5 * stage:
+            break  # this stage is out of reach: keep the last one reached
+        c = trial.factors
+    dist = distance(residual.residual(model.final(c)))
+    for _ in range(restarts):
+        if dist <= stop or (budget is not None and budget.exhausted()):
+            break
+        start_c = rng.uniform(np.maximum(low, 0.5), np.maximum(np.maximum(low, 0.5), 2.0))
+        trial = solve_newton(model, residual, low, high, stop, max_iter=60, c0=start_c,
+                             give_up=False, budget=budget)
+        if trial.distance < dist:
+            c, dist = trial.factors, trial.distance
+    if last_resort and dist > stop and (budget is None or not budget.exhausted()):
+        res = least_squares(lambda x: residual.residual(model.final(x)), c,
+                            jac=lambda x: _jacobian(model, residual, x), bounds=(low, high),
+                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60)
+        if distance(res.fun) < dist:
+            c, dist = res.x, distance(res.fun)
+    return Solution(c, dist)
+
+
+def _jacobian(model, residual, c):
+    final, body = model.final_and_jacobian(c)
+    return residual.jacobian(final, body, residual.residual(final))
+
+
+def solve_cg(model: StretchModel, residual: GoalResidual, low, high, stop, epsilon=1e-7,
+             budget=None):
+    """The paper's conjugate gradient on f = |r|^2 / 2.
+
+    The gradient comes from recombining cached segment results: each stretched segment is
+    integrated at c_i and c_i + epsilon (two integrations per segment) and the
+    dim G + 1 end poses are assembled by group products.  Factors are clipped to bounds.
+    """
+    k = len(model.indices)
+    doubled = model.prepared.take(np.concatenate([np.arange(k), np.arange(k)]))
+
+    def chain(pieces):
+        return model.gaps[0] @ suffix_products(pieces @ model.later_gaps)[0]
+
+    def fun(c):
+        c = np.clip(c, low, high)
+        sorted_c = c[model.order]
+        mats = doubled.transforms(np.concatenate([sorted_c, sorted_c + epsilon]))[0].matrix()
+        base, bumped = mats[:k], mats[k:]
+        r0 = residual.residual(chain(base))
+        f0 = 0.5 * r0 @ r0
+        grad = np.empty(k)
+        for j in range(k):
+            pieces = base.copy()
+            pieces[j] = bumped[j]
+            r1 = residual.residual(chain(pieces))
+            grad[j] = (0.5 * r1 @ r1 - f0) / epsilon
+        out = np.empty(k)
+        out[model.order] = grad
+        return f0, out
+
+    def out_of_time(_):
+        if budget is not None:
+            if budget.exhausted():
+                raise StopIteration
+            budget.spend()
+
+    res = minimize(fun, np.ones(k), jac=True, method="CG", callback=out_of_time,
+                   options={"gtol": 1e-14, "maxiter": 200})
+    c = np.clip(res.x, low, high)
+    return Solution(c, distance(residual.residual(model.final(c))))

@@ -1,0 +1,86 @@
+"""Independent checks of a correction's output before it is called a success.
+
+The output is integrated afresh (new sub-step counts, no cached pieces) and checked: same
+start, controls within the limits, the input's base-space path kept as a curve (eq. 7),
+collision free when there is a scene, and the goal reached at the tolerance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.goal import Goal, GoalErrors
+from ..core.trajectory import Trajectory
+
+CONTROL_SLACK = 1e-9  # controls may sit this far outside their limits (rounding)
+START_SLACK = 1e-9
+
+
+@dataclass(frozen=True)
+class Verification:
+    errors: GoalErrors
+    reached: bool  # the goal, at the tolerance
+    problem: str  # why the output is not admissible ("" when it is)
+
+    @property
+    def ok(self) -> bool:
+        return self.reached and not self.problem
+
+    @property
+    def reason(self) -> str:
+        if self.problem:
+            return self.problem
+        return "" if self.reached else f"misses the goal ({describe(self.errors)})"
+
+
+def describe(errors: GoalErrors) -> str:
+    parts = [f"position {errors.position:.3g}"]
+    for name in ("orientation", "v", "omega"):
+        value = getattr(errors, name)
+        if value is not None:
+            parts.append(f"{name} {value:.3g}")
+    return ", ".join(parts)
+
+
+def verify(source: Trajectory, output: Trajectory, goal: Goal, tolerance, scene=None
+           ) -> Verification:
+    fresh = output.reintegrated()
+    errors = goal.errors(fresh.final_fibre, fresh.final_base if goal.fixes_base else None)
+    return Verification(errors, errors.within(tolerance), _problem(source, fresh, scene))
+
+
+def _problem(source: Trajectory, fresh: Trajectory, scene) -> str:
+    low, high = fresh.system.limits.control_bounds()
+    if np.any(fresh.controls < low - CONTROL_SLACK) or np.any(fresh.controls > high
+                                                               + CONTROL_SLACK):
+        return "controls leave the limits"
+    if np.any(fresh.durations < 0):
+        return "negative duration"
+    if max(source.group.distance(fresh.start_fibre, source.start_fibre)) > START_SLACK:
+        return "start state changed"
+    if not same_base_curve(source, fresh):
+        return "base-space path changed"
+    if scene is not None and not scene.trajectory_valid(fresh):
+        return "the corrected path collides"
+    return ""
+
+
+def same_base_curve(original: Trajectory, output: Trajectory, tol=1e-7) -> bool:
+    """True if ``output`` traces the base-space polyline of ``original`` in order (eq. 7)."""
+    def arclength(traj):
+        knots = traj.base_knots
+        return knots, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0),
+                                                                       axis=1))])
+
+    zin, sin = arclength(original)
+    zout, sout = arclength(output)
+    if abs(sin[-1] - sout[-1]) > tol * max(1.0, sin[-1]) or np.any(np.abs(zin[0] - zout[0]) > tol):
+        return False
+
+    def at(knots, s, query):
+        return np.stack([np.interp(query, s, knots[:, k]) for k in range(2)], -1)
+
+    return bool(np.all(np.abs(at(zin, sin, sout) - zout) <= tol)
+                and np.all(np.abs(at(zout, sout, sin) - zin) <= tol))
