@@ -60,6 +60,15 @@ def _float(text):
     return value
 
 
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Every option's default in its help, unless the help already says it."""
+
+    def _get_help_string(self, action):
+        if "default" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with one error line (naming the option) and exit status 2."""
 
@@ -69,17 +78,26 @@ class Parser(argparse.ArgumentParser):
 
 
 # --- commands -----------------------------------------------------------------------------
+def _check_step(record, args):
+    """``--step`` small enough for the states it asks for, before any work starts."""
+    durations = record.get("durations") if isinstance(record, dict) else None
+    if not args.step or not isinstance(durations, list):
+        return
+    durations = [d for d in durations if isinstance(d, (int, float)) and math.isfinite(d)
+                 and d > 0]
+    count = sum(math.ceil(d / args.step) for d in durations) + 1
+    if count > MAX_STATES:
+        total = sum(durations)
+        raise InputError("--step", f"would write {count} states for a {total:g} s trajectory "
+                         f"(at most {MAX_STATES}): use --step >= {total / MAX_STATES:.3g}")
+
+
 def _simulate(record, args):
     from .formats import knot_states_json, parse_trajectory, state_json
 
     trajectory = parse_trajectory(record, "")
     system = trajectory.system
     if args.step:
-        count = int(sum(math.ceil(d / args.step) for d in trajectory.durations)) + 1
-        if count > MAX_STATES:
-            raise InputError("--step", f"would write {count} states (at most {MAX_STATES}); "
-                             f"use --step >= {trajectory.duration / MAX_STATES:.3g} for this "
-                             f"{trajectory.duration:g} s trajectory")
         _, fibre, base, _ = trajectory.sample(args.step)
         states = [state_json(system, fibre[i], base[i]) for i in range(len(base))]
     else:
@@ -109,20 +127,33 @@ def _plan(record, args):
     return plan_result_json(result), result.exact
 
 
-def _run_records(args, handler):
-    """Each record of the problem file through ``handler``; results written in order."""
+MAX_ERROR_LINES = 2  # bad lines reported one by one; the rest in one summary line
+
+
+def _run_records(args, handler, check=None):
+    """Each record of the problem file through ``handler``; results written in order.
+
+    ``check(record, args)`` runs on every record first: an option that cannot work for
+    some record stops the run before any work.  A bad record gets ``{"error": ...}`` in
+    its place; stderr names the first ``MAX_ERROR_LINES`` and counts the rest.
+    """
     try:
         records, is_lines = read_json_records(args.problem)
+        for record in records:
+            if check is not None:
+                check(record, args)
     except InputError as err:
         return _bad_input(args.problem, err)
-    results, status = [], EXIT_OK
+    results, status, bad = [], EXIT_OK, 0
     for number, record in enumerate(records, 1):
         try:
             if isinstance(record, InputError):
                 raise record
             result, solved = handler(record, args)
         except InputError as err:
-            _bad_input(args.problem, err, f"line {number}: " if is_lines else "")
+            bad += 1
+            if bad <= MAX_ERROR_LINES:
+                _bad_input(args.problem, err, f"line {number}: " if is_lines else "")
             results.append({"error": str(err)})
             status = EXIT_BAD_INPUT
             continue
@@ -136,6 +167,9 @@ def _run_records(args, handler):
             status = EXIT_UNSOLVED
         if INTERRUPT.requested:
             break
+    if bad > MAX_ERROR_LINES:
+        print(f"ompl-spc: error: {args.problem}: {bad - MAX_ERROR_LINES} more bad lines; "
+              "their results hold the errors", file=sys.stderr)
     if results and (is_lines or status != EXIT_BAD_INPUT):
         write_json_records(results, is_lines, args.output)
     if INTERRUPT.requested:
@@ -166,16 +200,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     def command(name, help_text, handler):
         sub = commands.add_parser(name, help=help_text, description=help_text,
-                                  formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                                  formatter_class=HelpFormatter)
         sub.add_argument("problem", help="JSON file, or JSON Lines when it ends in .jsonl")
         sub.add_argument("-o", "--output", default=None,
                          help="result file, written atomically (default: stdout)")
-        sub.set_defaults(handler=handler)
+        sub.set_defaults(handler=handler, check=None)
         return sub
 
     sim = command("simulate", "integrate a trajectory", _simulate)
     sim.add_argument("--step", type=step, default=None,
                      help="also sample states every STEP seconds (default: piece ends only)")
+    sim.set_defaults(check=_check_step)
     cor = command("correct", "symmetry path correction (Alg. 1, or Alg. 2 with a scene)",
                   _correct)
     cor.add_argument("--method", choices=("newton", "cg"), default="newton",
@@ -191,7 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = commands.add_parser("demo", help="run a demo and save its figures",
                                description="run a demo (a script in demos/) and save its "
-                               "figures", formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+                               "figures", formatter_class=HelpFormatter)
     demo.add_argument("name", choices=demos.names())
     demo.add_argument("-o", "--output", default=None,
                       help="main figure file; its suffix sets the format "
@@ -227,7 +262,7 @@ def main(argv=None) -> int:
     try:
         if hasattr(args, "run"):
             return args.run(args)
-        return _run_records(args, args.handler)
+        return _run_records(args, args.handler, args.check)
     except InputError as err:
         print(f"ompl-spc: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
