@@ -118,7 +118,7 @@ SYSTEM_NAMES = tuple(DEFAULT_LIMITS)
 def make_system(name: str, limits=None, curvature=None) -> System:
     """A system by its SPEC name; ``limits`` override the defaults (a ``Limits`` or a mapping
     of any of v, omega, a, rho to (low, high)); the needle needs ``curvature`` > 0."""
-    if name not in DEFAULT_LIMITS:
+    if not isinstance(name, str) or name not in DEFAULT_LIMITS:
         raise InputError("system", f"unknown system {name!r}; expected one of "
                          f"{', '.join(SYSTEM_NAMES)}")
     default = DEFAULT_LIMITS[name]

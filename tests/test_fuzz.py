@@ -1,0 +1,170 @@
+"""Fuzzing: random mutations of valid problem files never end in anything but a result or
+a named ``InputError`` (exit 1 or 2, never a traceback), and SPC never calls a path a
+success that an independent check rejects."""
+
+import copy
+import json
+import math
+from argparse import Namespace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ompl_spc.app import cli, generate
+from ompl_spc.app.formats import load_problem, parse_scene
+from ompl_spc.core.errors import InputError
+from ompl_spc.correction import correct
+from tests.test_integration import reference_knots
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+VALID = {
+    "correct": [json.loads(line) for line in
+                (EXAMPLES / "correct_obstacles.jsonl").read_text().splitlines()[::7]]
+    + [json.loads((EXAMPLES / "correct_needle.json").read_text())],
+    "simulate": [json.loads(line) for line in
+                 (EXAMPLES / "simulate.jsonl").read_text().splitlines()],
+    "plan": [json.loads((EXAMPLES / "plan_car.json").read_text()),
+             json.loads((EXAMPLES / "plan_car_free.json").read_text())],
+}
+JSON_VALUES = st.recursive(
+    st.none() | st.booleans() | st.integers(-10**12, 10**12)
+    | st.floats(allow_nan=True, allow_infinity=True) | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=6), inner,
+                                                                max_size=3),
+    max_leaves=8)
+
+
+def nodes(obj, path=()):
+    """Every (path, value) inside a JSON object."""
+    yield path, obj
+    if isinstance(obj, dict):
+        for key, value in obj.items():
+            yield from nodes(value, (*path, key))
+    elif isinstance(obj, list):
+        for i, value in enumerate(obj[:6]):
+            yield from nodes(value, (*path, i))
+
+
+@st.composite
+def mutated(draw, command):
+    record = copy.deepcopy(draw(st.sampled_from(VALID[command])))
+    for _ in range(draw(st.integers(1, 3))):
+        places = list(nodes(record))
+        path, value = draw(st.sampled_from(places))
+        if not path:
+            continue
+        parent = record
+        for key in path[:-1]:
+            parent = parent[key]
+        operation = draw(st.sampled_from(["replace", "delete", "add", "scale"]))
+        if operation == "replace":
+            parent[path[-1]] = draw(JSON_VALUES)
+        elif operation == "delete":
+            del parent[path[-1]]
+        elif operation == "add" and isinstance(parent, dict):
+            parent[draw(st.text(min_size=1, max_size=6))] = draw(JSON_VALUES)
+        elif isinstance(value, (int, float)) and not isinstance(value, bool):
+            parent[path[-1]] = value * draw(st.sampled_from([-1, 0, 1e-9, 1e9, 1.0001]))
+    return record
+
+
+ARGS = Namespace(step=None, method="newton", seed=0, time_budget=0.05)
+
+
+def survives(handler, record):
+    """The handler returns a result, or raises an ``InputError`` naming a field."""
+    try:
+        json.dumps(handler(record, ARGS)[0], allow_nan=True)
+    except InputError as err:
+        assert str(err)
+    except RecursionError:
+        pytest.fail("recursion")
+
+
+FUZZ = settings(max_examples=120, deadline=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+@FUZZ
+@given(mutated("correct"))
+def test_mutated_correction_problems(record):
+    survives(cli._correct, record)
+
+
+@FUZZ
+@given(mutated("simulate"))
+def test_mutated_trajectories(record):
+    survives(cli._simulate, record)
+
+
+@FUZZ
+@given(mutated("plan"))
+def test_mutated_planning_problems(record):
+    try:
+        problem = load_problem(record)
+    except InputError as err:
+        assert str(err)
+        return
+    assert problem.tolerance > 0 and problem.simple_setup() is not None
+
+
+# --- SPC never reports a success an independent check rejects ----------------------------
+def exactly_clear(trajectory, scene_json, step=0.005):
+    """Every 5 ms the point robot is outside every disc/ball (plain geometry)."""
+    points = np.real(trajectory.sample(step)[1].translation)
+    for obstacle in scene_json["obstacles"]:
+        gaps = np.linalg.norm(points - np.asarray(obstacle["center"]), axis=1)
+        if np.any(gaps <= obstacle["radius"]):
+            return False
+    return True
+
+
+def random_problem(seed):
+    """A random path, a goal near its end (reachable or not), and discs near the path."""
+    rng = np.random.default_rng(seed)
+    name = rng.choice(["car", "segway", "needle"])
+    system = generate.system_by_name(name, rng)
+    trajectory = generate.random_trajectory(system, rng, pieces=int(rng.integers(3, 16)),
+                                            duration=(0.2, 1.2))
+    if rng.random() < 0.6:
+        goal = generate.perturbed_goal(trajectory, rng, count=int(rng.integers(1, 5)),
+                                       factors=(0.5, 2.0))[0]
+    else:
+        dim = system.group.dim
+        goal = trajectory.final_fibre.compose(system.group.exp(rng.normal(0, 0.5, dim)))
+    points = np.real(trajectory.sample(0.1)[1].translation)
+    obstacles = []
+    for _ in range(int(rng.integers(0, 4))):
+        center = points[rng.integers(len(points))] + rng.normal(0, 0.6, points.shape[1])
+        obstacles.append({"type": "circle" if points.shape[1] == 2 else "sphere",
+                          "center": center.tolist(), "radius": float(rng.uniform(0.05, 0.4))})
+    scene_json = {"bounds": {"low": (points.min(0) - 5).tolist(),
+                             "high": (points.max(0) + 5).tolist()}, "obstacles": obstacles}
+    return trajectory, goal, scene_json
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(0, 2**32 - 1), st.sampled_from([1e-3, 1e-2]))
+def test_success_is_always_true(seed, tolerance):
+    trajectory, goal, scene_json = random_problem(seed)
+    scene = parse_scene(scene_json, trajectory.system) if scene_json["obstacles"] else None
+    result = correct(trajectory, goal, tolerance, scene=scene, time_limit=0.5)
+    if not result.success:
+        assert result.trajectory is trajectory and result.message
+        return
+    out = result.trajectory
+    fibres, bases = reference_knots(out.system, out.start_fibre, out.start_base, out.controls,
+                                    out.durations)  # DOP853, independent of our integrator
+    position, orientation = out.group.distance(fibres[-1], goal)
+    slack = tolerance * (1 + 1e-6) + 1e-9
+    assert position <= slack and orientation <= slack
+    low, high = out.system.limits.control_bounds()
+    assert np.all(out.controls >= low - 1e-9) and np.all(out.controls <= high + 1e-9)
+    low, high = out.system.limits.base_bounds()
+    assert np.all(bases >= low - 1e-9) and np.all(bases <= high + 1e-9)
+    assert np.all(out.durations >= 0) and math.isclose(out.durations.sum() > 0, True)
+    if scene is not None:
+        assert exactly_clear(out, scene_json)
