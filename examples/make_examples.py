@@ -54,10 +54,32 @@ def main():
                     for line in (HERE / "correct_free.jsonl").read_text().splitlines()[::10]]
     write("simulate.jsonl", trajectories)
     write("plan_car.json", generate.planning_problem(np.random.default_rng(2)))
+    write("plan_needle.json", generate.needle_problem(np.random.default_rng(7)))
     free = generate.planning_problem(np.random.default_rng(5), boxes=0)
     del free["scene"]
     write("plan_car_free.json", free)
 
 
+SUITES = {  # name: (generator, seeds); one problem file per seed
+    "fig10": (lambda rng: generate.planning_problem(rng), (11, 12, 13)),
+    "dense-car": (lambda rng: generate.planning_problem(rng, boxes=25), (21, 22, 23)),
+    "narrow-passage": (lambda rng: generate.wall_problem(rng), (31, 32, 33)),
+    "segway": (lambda rng: generate.planning_problem(rng, system="segway"), (41, 42, 43)),
+    "needle": (lambda rng: generate.needle_problem(rng), (51, 52, 53)),
+    "needle-point": (lambda rng: generate.needle_problem(rng, point_goal=True), (51, 52, 53)),
+}
+
+
+def suites():
+    for name, (make, seeds) in SUITES.items():
+        folder = HERE / "suites" / name
+        folder.mkdir(parents=True, exist_ok=True)
+        for seed in seeds:
+            path = folder / f"{name}-{seed}.json"
+            path.write_text(json.dumps(make(np.random.default_rng(seed)), indent=1) + "\n")
+        print(f"wrote suites/{name} ({len(seeds)} problems)")
+
+
 if __name__ == "__main__":
     main()
+    suites()

@@ -187,3 +187,15 @@ def test_interrupted_batch_keeps_finished_lines(tmp_path):
     assert 0 < len(done) < len(lines) * 20
     assert all("success" in r for r in done)
     assert {p.name for p in tmp_path.iterdir()} == {"many.jsonl", "out.jsonl"}
+
+
+def test_interrupted_benchmark_keeps_finished_runs(tmp_path):
+    out = tmp_path / "bench"
+    code, stdout, err, waited = interrupt(["benchmark", "fig10", "--planners", "rrt",
+                                           "--runs", "4", "--time", "2", "--out", out],
+                                          tmp_path, after=9.0)
+    assert_clean_error(code, err, expected=130, mentions=["interrupted"])
+    assert waited < 2.0
+    done = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+    assert 0 < len(done) < 12
+    assert (out / "benchmark.db").exists() and "verified exact" in stdout

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 from ..core.errors import InputError
 from . import demos
@@ -64,7 +65,7 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Every option's default in its help, unless the help already says it."""
 
     def _get_help_string(self, action):
-        if "default" in (action.help or ""):
+        if "default" in (action.help or "") or action.required:
             return action.help
         return super()._get_help_string(action)
 
@@ -184,6 +185,64 @@ def _bad_input(path, err, where=""):
     return EXIT_BAD_INPUT
 
 
+def count(text):
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+    return value
+
+
+def planner_list(text):
+    from ..bridge.planners import check_planner_name
+
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError("must name at least one planner")
+    if len(set(names)) < len(names):
+        raise argparse.ArgumentTypeError(f"names a planner twice: {text}")
+    for name in names:
+        try:
+            check_planner_name(name, "--planners")
+        except InputError as err:
+            raise argparse.ArgumentTypeError(err.reason) from None
+    return names
+
+
+def _benchmark(args):
+    from ..bridge.planners import PLANNERS
+    from .benchmark import run_campaign
+    from .benchmark_report import write_report
+    from .formats import load_problem
+    from .suites import problems as suite_problems
+
+    problems = suite_problems(args.problem)
+    for name, problem in problems:
+        try:
+            load_problem(problem)
+        except InputError as err:
+            raise InputError(f"{args.problem}: {name}: {err.field}", err.reason) from None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", f"{out} is a file; give a folder")
+    planners = args.planners or [p for p in PLANNERS if not p.startswith("est+")]
+    command = "ompl-spc " + " ".join(sys.argv[1:]) if sys.argv[1:2] == ["benchmark"] else \
+        f"ompl-spc benchmark {args.problem}"
+    campaign = run_campaign(problems, planners, args.runs, args.time, out, args.seed, args.jobs,
+                            args.cluster)
+    print(write_report(campaign, planners, problems, out, command))
+    written = ", ".join(str(p) for p in [*campaign.logs, campaign.database] if p)
+    print(f"{len(campaign.records)} runs; OMPL logs and database: {written}; "
+          f"summary: {out / 'summary.md'}")
+    if campaign.interrupted:
+        print(f"ompl-spc: interrupted after {len(campaign.records)} of {campaign.planned} runs; "
+              "results written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
 def _demo(args):
     output = args.output or f"figures/{args.name}.png"
     check_format(output)
@@ -223,6 +282,30 @@ def build_parser() -> argparse.ArgumentParser:
     pln.add_argument("--time", type=seconds, default=10.0, help="seconds per problem")
     pln.add_argument("--seed", type=seed, default=None,
                      help="seeds OMPL's random numbers (with SEED + 1: OMPL refuses 0)")
+
+    from .benchmark import DEFAULT_PLANNERS
+    from .suites import names as suite_names
+
+    bench = commands.add_parser(
+        "benchmark", help="OMPL Benchmark campaign of planners on problems",
+        description="OMPL Benchmark runs of planners on a problem file or a built-in suite "
+        f"({', '.join(suite_names())}); writes OMPL's logs, its SQLite database, plots and "
+        "a summary into --out", formatter_class=HelpFormatter)
+    bench.add_argument("problem", help="planning problem file (.json, .jsonl) or suite name")
+    bench.add_argument("--planners", type=planner_list, default=list(DEFAULT_PLANNERS),
+                       help="comma-separated planner names (default: "
+                       f"{','.join(DEFAULT_PLANNERS)})")
+    bench.add_argument("--runs", type=count, default=10, help="runs per planner and problem")
+    bench.add_argument("--time", type=seconds, default=10.0, help="seconds per run")
+    bench.add_argument("--out", required=True, help="folder for logs, database and plots")
+    bench.add_argument("--seed", type=seed, default=0,
+                       help="campaign seed; each run's OMPL seed follows from it, the "
+                       "problem, the planner and the run index")
+    bench.add_argument("--jobs", type=count, default=1, help="parallel worker processes")
+    bench.add_argument("--cluster", default=None, metavar="ADDRESS",
+                       help="Dask scheduler address (tcp://host:port) to run on instead "
+                       "(default: this machine)")
+    bench.set_defaults(run=_benchmark)
 
     demo = commands.add_parser("demo", help="run a demo and save its figures",
                                description="run a demo (a script in demos/) and save its "

@@ -65,9 +65,10 @@ def system_by_name(name, rng=None, curvature=None):
     return make_system(name)
 
 
-def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0) -> dict:
-    """A Fig. 10-like car problem: start at rest in the centre, goal at rest near a corner,
-    ``boxes`` random boxes kept clear of both (as JSON, for ``load_problem``)."""
+def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0, system="car") -> dict:
+    """A Fig. 10-like problem for the car (or segway): start at rest in the centre, goal at
+    rest near a corner, ``boxes`` random boxes kept clear of both (JSON for
+    ``load_problem``)."""
     sign = rng.choice([-1.0, 1.0], size=2)
     goal = sign * corner
     obstacles = []
@@ -78,14 +79,63 @@ def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0) -> dict:
         obstacles.append({"type": "box", "center": center.tolist(),
                           "size": rng.uniform(0.5, 2.0, 2).tolist(),
                           "yaw": float(rng.uniform(-np.pi, np.pi))})
-    state = {"v": 0.0, "omega": 0.0}
-    return {"system": "car", "params": {},
+    return _planar_problem(system, half_width, obstacles, [0.0, 0.0],
+                           float(rng.uniform(-np.pi, np.pi)), goal,
+                           float(rng.uniform(-np.pi, np.pi)))
+
+
+def wall_problem(rng, gap=1.0, half_width=10.0, thickness=0.4) -> dict:
+    """A car problem across a wall that spans the plane but for one ``gap`` m wide opening;
+    start and goal at rest 6 m either side of it."""
+    opening = float(rng.uniform(-half_width + 3, half_width - 3))
+    lower = opening - gap / 2 + half_width  # wall lengths below and above the opening
+    upper = half_width - opening - gap / 2
+    obstacles = [{"type": "box", "center": [0.0, -half_width + lower / 2],
+                  "size": [thickness, lower], "yaw": 0.0},
+                 {"type": "box", "center": [0.0, half_width - upper / 2],
+                  "size": [thickness, upper], "yaw": 0.0}]
+    start = [-6.0, float(rng.uniform(-half_width + 2, half_width - 2))]
+    goal = [6.0, float(rng.uniform(-half_width + 2, half_width - 2))]
+    return _planar_problem("car", half_width, obstacles, start,
+                           float(rng.uniform(-np.pi, np.pi)), goal,
+                           float(rng.uniform(-np.pi, np.pi)))
+
+
+def _planar_problem(system, half_width, obstacles, start, start_theta, goal, goal_theta):
+    rest = {"v": 0.0, "omega": 0.0}
+    return {"system": system, "params": {},
             "scene": {"bounds": {"low": [-half_width] * 2, "high": [half_width] * 2},
                       "robot": {"type": "box", "size": [0.4, 0.2]}, "obstacles": obstacles},
-            "start": {"x": 0.0, "y": 0.0, "theta": float(rng.uniform(-np.pi, np.pi)), **state},
-            "goal": {"x": float(goal[0]), "y": float(goal[1]),
-                     "theta": float(rng.uniform(-np.pi, np.pi)), **state},
+            "start": {"x": float(start[0]), "y": float(start[1]), "theta": start_theta, **rest},
+            "goal": {"x": float(goal[0]), "y": float(goal[1]), "theta": goal_theta, **rest},
             "tolerance": 0.01}
+
+
+def needle_problem(rng, spheres=8, size=8.0, curvature=1.0, point_goal=False,
+                   radii=(0.3, 0.8)) -> dict:
+    """A needle in a ``size`` m cube: start at the centre, goal 2.5-3.5 m towards a corner
+    (a full pose, or a point goal), ``spheres`` spherical obstacles clear of both by 0.5 m.
+    The goal leaves the base free."""
+    half = size / 2
+    direction = rng.choice([-1.0, 1.0], 3) * rng.uniform(0.6, 1.0, 3)
+    goal = direction / np.linalg.norm(direction) * rng.uniform(2.5, 3.5)
+    obstacles = []
+    while len(obstacles) < spheres:
+        center = rng.uniform(-half + 0.5, half - 0.5, 3)
+        radius = float(rng.uniform(*radii))
+        if min(np.linalg.norm(center), np.linalg.norm(center - goal)) < radius + 0.5:
+            continue
+        obstacles.append({"type": "sphere", "center": center.tolist(), "radius": radius})
+    start_q, goal_q = (q / np.linalg.norm(q) for q in rng.normal(size=(2, 4)))
+    goal_state = {"position": goal.tolist()}
+    if not point_goal:
+        goal_state["orientation"] = goal_q.tolist()
+    return {"system": "needle", "params": {"curvature": curvature},
+            "scene": {"bounds": {"low": [-half] * 3, "high": [half] * 3},
+                      "robot": {"type": "point"}, "obstacles": obstacles},
+            "start": {"position": [0.0, 0.0, 0.0], "orientation": start_q.tolist(),
+                      "v": 1.0, "omega": 0.0},
+            "goal": goal_state, "tolerance": 0.01}
 
 
 def obstacle_problem(system: System, rng, pieces=20, duration=0.5, offset=0.3, when=0.6):

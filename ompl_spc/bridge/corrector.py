@@ -98,11 +98,18 @@ class PlannerThenSPC(ob.Planner):
         self.tolerance = tolerance
         self.options = options or CorrectionOptions()
         self.corrected = False
+        self.spc_calls = 0
+
+    def settings(self) -> dict:
+        """The options by name (the wheel's ``params()`` is not usable from Python)."""
+        return {"inner": self.inner.getName(), "coarse": self.coarse,
+                "tolerance": self.tolerance, "spc_method": self.options.solver.method}
 
     def clear(self):
         super().clear()
         self.inner.clear()
         self.corrected = False
+        self.spc_calls = 0
 
     def solve(self, ptc):
         si = self.getSpaceInformation()
@@ -121,6 +128,7 @@ class PlannerThenSPC(ob.Planner):
         path = coarse.getSolutionPath()
         raw = path_to_trajectory(system, path)
         corrector = SymmetryPathCorrector(si, tolerance, self.options, attempts=1)
+        self.spc_calls += 1
         try:
             fixed = corrector.correct_trajectory(raw, region.goal, stop=ptc)
         except CorrectionFailed:

@@ -125,6 +125,13 @@ class RRTCorrect(ob.Planner):
         self.library = None
         self.clear()
 
+    OPTIONS = ("goal_bias", "library_grid", "library_paths", "library_pieces", "piece_duration",
+               "alpha", "progress", "goal_tolerance", "correction_iterations", "correction_time")
+
+    def settings(self) -> dict:
+        """The options by name (the wheel's ``params()`` is not usable from Python)."""
+        return {name: getattr(self, name) for name in self.OPTIONS}
+
     # --- OMPL interface ------------------------------------------------------------------
     def clear(self):
         super().clear()

@@ -1,0 +1,131 @@
+"""OMPL's benchmark log format: runs recorded one by one, merged into one experiment per
+problem, and the SQLite database that OMPL's own ``readBenchmarkLog`` makes of the logs.
+
+A log is a header (version, experiment, its properties, the setup, the time and memory
+limits, "N runs per planner", the enums, "P planners") and one block per planner: its
+name, its common properties, its run property names ("name TYPE"), "R runs", one line of
+"; "-separated values a run, optional progress data and a ".".  Runs recorded in separate
+processes (each in its own one-run ``Benchmark``) are joined here per planner, by
+property name: a property one run lacks is left empty.  Progress series are dropped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .files import atomic_path
+
+
+@dataclass
+class PlannerBlock:
+    name: str
+    common: list[str]
+    properties: list[str]  # "name TYPE"
+    runs: list[dict]  # property -> value text
+    progress: list[str] = field(default_factory=list)  # the progress section, verbatim
+
+    def text(self) -> str:
+        lines = [self.name, f"{len(self.common)} common properties", *self.common,
+                 f"{len(self.properties)} properties for each run", *self.properties,
+                 f"{len(self.runs)} runs"]
+        lines += ["".join(f"{run.get(p, '')}; " for p in self.properties) for run in self.runs]
+        return "\n".join(lines + self.progress + ["."]) + "\n"
+
+
+@dataclass
+class Log:
+    header: list[str]  # up to, not including, "P planners"
+    planners: list[PlannerBlock]
+
+    def text(self) -> str:
+        return "\n".join([*self.header, f"{len(self.planners)} planners"]) + "\n" + \
+            "".join(p.text() for p in self.planners)
+
+
+def parse(text: str) -> Log:
+    lines = text.split("\n")
+    at = next(i for i, line in enumerate(lines)
+              if re.fullmatch(r"\d+ planners", line) and _outside_blocks(lines, i))
+    header, rest = lines[:at], lines[at:]
+    count = int(rest[0].split()[0])
+    pos, planners = 1, []
+    for _ in range(count):
+        name = rest[pos]
+        pos += 1
+        common, pos = _counted(rest, pos)
+        properties, pos = _counted(rest, pos)
+        runs_count = int(rest[pos].split()[0])
+        runs = []
+        for line in rest[pos + 1:pos + 1 + runs_count]:
+            values = line.split("; ")[:-1]
+            runs.append(dict(zip(properties, values)))
+        pos += 1 + runs_count
+        progress = []
+        while rest[pos].strip() != ".":
+            progress.append(rest[pos])
+            pos += 1
+        pos += 1
+        planners.append(PlannerBlock(name, common, properties, runs, progress))
+    return Log(header, planners)
+
+
+def _outside_blocks(lines, index):
+    """True if line ``index`` is not inside a <<<| ... |>>> block."""
+    depth = 0
+    for line in lines[:index]:
+        if line.startswith("<<<|"):
+            depth += 1
+        elif line.startswith("|>>>"):
+            depth -= 1
+    return depth == 0
+
+
+def _counted(lines, pos):
+    count = int(lines[pos].split()[0])
+    return lines[pos + 1:pos + 1 + count], pos + 1 + count
+
+
+def merge(texts: list[str]) -> str:
+    """One experiment from the logs of runs of one problem: planners in the order they first
+    appear, their runs in the order given, "runs per planner" and the total time updated."""
+    logs = [parse(t) for t in texts]
+    blocks: dict[str, PlannerBlock] = {}
+    total = 0.0
+    for log in logs:
+        for line in log.header:
+            if line.endswith("seconds spent to collect the data"):
+                total += float(line.split()[0])
+        for block in log.planners:
+            if block.name not in blocks:
+                blocks[block.name] = PlannerBlock(block.name, block.common, [], [], [])
+            merged = blocks[block.name]
+            merged.properties = sorted(set(merged.properties) | set(block.properties))
+            merged.runs += block.runs
+            # progress series (none from our planners) are not carried over
+    runs = max((len(b.runs) for b in blocks.values()), default=0)
+    header = []
+    for line in logs[0].header:
+        if line.endswith("runs per planner"):
+            line = f"{runs} runs per planner"
+        elif line.endswith("seconds spent to collect the data"):
+            line = f"{total:g} seconds spent to collect the data"
+        header.append(line)
+    return Log(header, list(blocks.values())).text()
+
+
+def write_database(db_path, log_paths):
+    """OMPL's ``readBenchmarkLog`` (and ``computeViews``, for Planner Arena) on the logs, into
+    a new database that replaces ``db_path`` whole."""
+    from ompl import tools as ot
+
+    db_path = Path(db_path)
+    with atomic_path(db_path) as temporary:
+        Path(temporary).unlink()  # readBenchmarkLog appends to an existing file
+        with contextlib.redirect_stdout(io.StringIO()):  # it prints a line per log
+            ot.readBenchmarkLog(temporary, [str(p) for p in log_paths], False)
+            ot.computeViews(temporary, False)
+    return db_path

@@ -1,0 +1,169 @@
+"""What a benchmark campaign found: a summary table per planner, plots and a markdown page.
+
+Per planner: the verified-exact rate (our re-integration and collision check at the
+problem's tolerance), the median time to a verified exact solution (OMPL's run time) and
+the median final error (the largest error the goal fixes, of the path the run returned).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import figures
+from .files import write_text_atomically
+
+
+@dataclass(frozen=True)
+class PlannerSummary:
+    planner: str
+    runs: int
+    exact: int
+    median_time_to_exact: float | None  # s
+    median_final_error: float | None  # over runs that returned a path
+
+    @property
+    def rate(self) -> float:
+        return self.exact / self.runs if self.runs else 0.0
+
+
+def summarize(records, planners) -> list[PlannerSummary]:
+    out = []
+    for planner in planners:
+        mine = [r for r in records if r.planner == planner]
+        if not mine:
+            continue
+        times = [r.time for r in mine if r.verified_exact]
+        errors = [r.final_error for r in mine if r.solved]
+        out.append(PlannerSummary(planner, len(mine), sum(r.verified_exact for r in mine),
+                                  float(np.median(times)) if times else None,
+                                  float(np.median(errors)) if errors else None))
+    return out
+
+
+def table(summaries) -> str:
+    lines = [f"{'planner':12s} {'verified exact':>16s} {'median time to exact':>21s} "
+             f"{'median final error':>19s}"]
+    for s in summaries:
+        lines.append(f"{s.planner:12s} {f'{s.exact}/{s.runs} ({100 * s.rate:.0f}%)':>16s} "
+                     f"{_seconds(s.median_time_to_exact):>21s} "
+                     f"{_number(s.median_final_error):>19s}")
+    return "\n".join(lines)
+
+
+def markdown(summaries, command, figure_names) -> str:
+    rows = ["| planner | verified exact | median time to exact | median final error |",
+            "|---|---|---|---|"]
+    rows += [f"| {s.planner} | {s.exact}/{s.runs} ({100 * s.rate:.0f} %) | "
+             f"{_seconds(s.median_time_to_exact)} | {_number(s.median_final_error)} |"
+             for s in summaries]
+    images = "\n".join(f"![{name}]({name})" for name in figure_names)
+    return (f"# Benchmark\n\n`{command}`\n\n" + "\n".join(rows) + "\n\n"
+            "*verified exact*: the run's path, re-integrated from its controls, ends within "
+            "the problem's tolerance of the goal and is collision free (column "
+            "`verified_exact` of the database; OMPL's `correct solution` rejects every "
+            "stretched path). *Time to exact*: OMPL's run time of the verified exact runs. "
+            "*Final error*: the largest error the goal fixes (position m, orientation rad, "
+            "base) of the path a run returned.\n\n" + images + "\n")
+
+
+def _seconds(value):
+    return "-" if value is None else f"{value:.2f} s"
+
+
+def _number(value):
+    return "-" if value is None or not np.isfinite(value) else f"{value:.2g}"
+
+
+def plots(records, planners, problems, out: Path) -> list[str]:
+    """Rate, time to exact (box plot), final error (log scale), and a solved problem with each
+    planner's best path; returns the file names written into ``out``."""
+    plt = figures.pyplot()
+    summaries = summarize(records, planners)
+    names = [s.planner for s in summaries]
+    written = []
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    ax = axes[0]
+    bars = ax.bar(names, [100 * s.rate for s in summaries], color="C0")
+    ax.bar_label(bars, labels=[f"{s.exact}/{s.runs}" for s in summaries], fontsize=8)
+    ax.set_ylabel("verified exact runs [%]")
+    ax.set_ylim(0, 105)
+    ax.set_title("verified-exact rate")
+    ax = axes[1]
+    times = [[r.time for r in records if r.planner == n and r.verified_exact] for n in names]
+    ax.boxplot([t if t else [np.nan] for t in times], tick_labels=names)
+    ax.set_ylabel("time to a verified exact solution [s]")
+    ax.set_title("time to exact (verified exact runs)")
+    ax = axes[2]
+    errors = [[r.final_error for r in records if r.planner == n and r.solved] for n in names]
+    floor = 1e-12
+    ax.boxplot([np.maximum(e, floor) if e else [np.nan] for e in errors], tick_labels=names)
+    ax.set_yscale("log")
+    tolerances = sorted({t for t in [_tolerance(p) for _, p in problems] if t})
+    for t in tolerances:
+        ax.axhline(t, color="C3", ls="--", lw=1, label=f"tolerance {t:g}")
+    ax.set_ylabel("final error (largest of the goal's) [m, rad]")
+    ax.set_title("final error of the returned path")
+    if tolerances:
+        ax.legend(fontsize=8)
+    for ax in axes:
+        ax.tick_params(axis="x", rotation=30)
+    written.append(figures.save(fig, out / "planners.png", dpi=100))
+    name, problem = _showcase(records, problems)
+    if name is not None:
+        written.append(figures.save(_paths_figure(records, name, problem, planners),
+                                    out / f"paths-{name}.png", dpi=100))
+    return [Path(w).name for w in written]
+
+
+def _tolerance(problem):
+    return problem.get("tolerance", 0.01) if isinstance(problem, dict) else None
+
+
+def _showcase(records, problems):
+    """The problem most planners solved exactly (the first on ties)."""
+    best, score = (None, None), -1
+    for name, problem in problems:
+        exact = sum(r.verified_exact for r in records if r.problem_name == name)
+        if exact > score:
+            best, score = (name, problem), exact
+    return best
+
+
+def _paths_figure(records, name, problem_json, planners):
+    from ..core.lie import SE2
+    from .formats import load_problem, parse_trajectory
+
+    problem = load_problem(problem_json)
+    best = {}
+    for r in records:
+        if r.problem_name == name and r.trajectory is not None:
+            if r.planner not in best or r.final_error < best[r.planner].final_error:
+                best[r.planner] = r
+    paths = {p: parse_trajectory(best[p].trajectory) for p in planners if p in best}
+    points = [problem.start[0].translation, problem.goal.position]
+    points += [figures.positions(t)[0] for t in paths.values()]
+    low, high = problem.sampling_bounds
+    planar = problem.system.group is SE2
+    stack = np.vstack([np.reshape(p, (-1, len(low))) for p in points] + [low, high])
+    fig, ax = figures.planar_axes(stack) if planar else figures.spatial_axes(stack)
+    if problem.scene is not None:
+        figures.draw_scene(ax, problem.scene, bounds=planar)
+    for i, (planner, trajectory) in enumerate(paths.items()):
+        record = best[planner]
+        verdict = "exact" if record.verified_exact else f"error {record.final_error:.2g}"
+        figures.draw_path(ax, trajectory, "corrected", color=f"C{i}", lw=1.6,
+                          label=f"{planner} ({verdict})")
+    figures.mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
+    figures.finish(ax, f"{name}: each planner's best path")
+    return fig
+
+
+def write_report(campaign, planners, problems, out: Path, command: str) -> str:
+    """Summary table (returned), plots and ``summary.md`` in ``out``."""
+    summaries = summarize(campaign.records, planners)
+    names = plots(campaign.records, planners, problems, out) if campaign.records else []
+    write_text_atomically(out / "summary.md", markdown(summaries, command, names))
+    return table(summaries)

@@ -1,0 +1,43 @@
+"""Built-in benchmark suites: a few seeded problem files each, shipped in
+``examples/suites/NAME/`` (``python examples/make_examples.py`` writes them)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..core.errors import InputError
+
+SUITES = Path(__file__).resolve().parents[2] / "examples" / "suites"
+DESCRIPTIONS = {
+    "fig10": "car among 10 boxes in 20 x 20 m, goal near a corner (paper Fig. 10)",
+    "dense-car": "car among 25 boxes in 20 x 20 m",
+    "narrow-passage": "car across a wall with one 1 m gap",
+    "segway": "segway among 10 boxes in 20 x 20 m",
+    "needle": "needle among 8 spheres in an 8 m cube, full-pose goal towards a corner",
+    "needle-point": "the needle scenes with point goals (position only)",
+}
+
+
+def names() -> list[str]:
+    return sorted(p.name for p in SUITES.iterdir() if p.is_dir()) if SUITES.is_dir() else []
+
+
+def problems(source: str, option="problem") -> list[tuple[str, dict]]:
+    """(name, problem JSON) pairs of a suite name, a problem file or a JSON Lines file."""
+    from .files import read_json_records
+
+    folder = SUITES / source
+    if folder.is_dir() and not Path(source).exists():
+        return [(p.stem, json.loads(p.read_text())) for p in sorted(folder.glob("*.json"))]
+    path = Path(source)
+    if not path.exists():
+        raise InputError(option, f"{source!r} is neither a problem file nor a suite ("
+                         f"{', '.join(names())})")
+    records, is_lines = read_json_records(path)
+    out = []
+    for i, record in enumerate(records, 1):
+        if isinstance(record, InputError):
+            raise InputError(option, f"{path}: line {i}: {record}")
+        out.append((f"{path.stem}-{i}" if is_lines else path.stem, record))
+    return out

@@ -1,0 +1,130 @@
+"""``ompl-spc benchmark``: OMPL's logs and database with our columns, the same runs with
+``--jobs 1``, ``--jobs 2`` and on a Dask cluster, plots and a summary."""
+
+import json
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from ompl_spc.app import benchmark_log
+from ompl_spc.app.benchmark import RUN_COLUMNS, run_seed
+from ompl_spc.app.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEM = ROOT / "examples" / "plan_car.json"
+
+
+def runs_of(out: Path):
+    return [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
+
+
+def db_rows(out: Path, query):
+    with sqlite3.connect(out / "benchmark.db") as db:
+        return db.execute(query).fetchall()
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench") / "out"
+    code = main(["benchmark", str(PROBLEM), "--planners", "rrt-correct,rrt,rrt+spc",
+                 "--runs", "2", "--time", "3", "--out", str(out), "--seed", "5"])
+    assert code == 0
+    return out
+
+
+def test_log_and_database_hold_our_columns(campaign):
+    log = (campaign / "plan_car.log").read_text()
+    assert log.count("\nExperiment plan_car\n") == 1 and "2 runs per planner" in log
+    for name, kind in RUN_COLUMNS.items():
+        assert f"\n{name} {kind}\n" in log
+    columns = {row[1]: row[2] for row in db_rows(campaign, "pragma table_info(runs)")}
+    assert columns["verified_exact"] == "BOOLEAN" and columns["tree_nodes"] == "INTEGER"
+    assert columns["final_position_error"] == "REAL" and columns["spc_calls"] == "INTEGER"
+    rows = db_rows(campaign, "select p.name, r.verified_exact, r.final_position_error, "
+                   "r.tree_nodes, r.spc_calls, r.correct_solution from runs r join "
+                   "plannerConfigs p on r.plannerid = p.id")
+    assert len(rows) == 6 and {r[0] for r in rows} == {"control_RRTCorrect", "control_RRT",
+                                                       "control_RRT+SPC"}
+    for name, exact, error, nodes, calls, _ in rows:
+        assert exact in (0, 1) and nodes > 0
+        if name == "control_RRTCorrect":
+            assert exact == 1 and error <= 0.01 and calls > 0
+        if name == "control_RRT":
+            assert exact == 0 and calls == 0  # OMPL alone does not reach the goal exactly
+    settings = dict(db_rows(campaign, "select name, settings from plannerConfigs"))
+    assert "correction_iterations = 150" in settings["control_RRTCorrect"]
+    assert "coarse = 1.0" in settings["control_RRT+SPC"]
+
+
+def test_our_verdict_matches_the_stored_path(campaign):
+    from ompl_spc.app.formats import load_problem, parse_trajectory
+
+    problem = load_problem(PROBLEM)
+    for run in runs_of(campaign):
+        if run["trajectory"] is not None:
+            check = problem.check(parse_trajectory(run["trajectory"]))
+            assert check.exact == run["verified_exact"]
+        assert run["seed"] == run_seed(5, "plan_car", run["planner"], run["run"])
+
+
+def test_summary_and_plots(campaign, capsys):
+    summary = (campaign / "summary.md").read_text()
+    assert "| rrt-correct | 2/2 (100 %)" in summary
+    for name in ("planners.png", "paths-plan_car.png"):
+        assert (campaign / name).stat().st_size > 20_000 and f"]({name})" in summary
+
+
+def test_jobs_do_not_change_the_runs(tmp_path):
+    outs = []
+    for jobs in ("1", "2"):
+        out = tmp_path / f"jobs{jobs}"
+        assert main(["benchmark", "fig10", "--planners", "rrt-correct", "--runs", "1",
+                     "--time", "20", "--out", str(out), "--jobs", jobs]) == 0
+        outs.append(runs_of(out))
+    key = [(r["problem_name"], r["verified_exact"], r["trajectory"]) for r in outs[0]]
+    assert key == [(r["problem_name"], r["verified_exact"], r["trajectory"]) for r in outs[1]]
+    assert len(key) == 3 and all(exact for _, exact, _ in key)
+
+
+def test_dask_cluster_on_the_loopback(tmp_path):
+    dask = pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    dask.config.set({"distributed.worker.profile.enabled": False})
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        out = tmp_path / "cluster"
+        assert main(["benchmark", str(PROBLEM), "--planners", "rrt-correct,rrt", "--runs", "2",
+                     "--time", "2", "--out", str(out), "--cluster",
+                     cluster.scheduler_address]) == 0
+    rows = db_rows(out, "select p.name, count(*) from runs r join plannerConfigs p on "
+                   "r.plannerid = p.id group by p.name")
+    assert dict(rows) == {"control_RRTCorrect": 2, "control_RRT": 2}
+
+
+def test_unreachable_cluster_and_bad_options(tmp_path, capsys):
+    assert main(["benchmark", str(PROBLEM), "--out", str(tmp_path / "o"), "--cluster",
+                 "tcp://127.0.0.1:9", "--runs", "1", "--time", "1"]) == 2
+    assert "--cluster" in capsys.readouterr().err
+    for args in (["--planners", "rrt,foo"], ["--runs", "0"], ["--jobs", "-1"],
+                 ["--planners", "rrt,rrt"]):
+        with pytest.raises(SystemExit) as exit_:
+            main(["benchmark", str(PROBLEM), "--out", str(tmp_path / "o"), *args])
+        assert exit_.value.code == 2
+    assert main(["benchmark", "no-such-suite", "--out", str(tmp_path / "o")]) == 2
+    assert "neither a problem file nor a suite" in capsys.readouterr().err
+
+
+def test_merge_joins_runs_by_property_name():
+    one = ("OMPL version 2.0.1\nExperiment e\n1 seconds per run\n1 runs per planner\n"
+           "0.5 seconds spent to collect the data\n1 planners\nA\n1 common properties\n"
+           "x = 1\n2 properties for each run\nt REAL\nv INTEGER\n1 runs\n0.1; 3; \n.\n")
+    two = one.replace("2 properties for each run\nt REAL\nv INTEGER\n1 runs\n0.1; 3; ",
+                      "2 properties for each run\nt REAL\nw BOOLEAN\n1 runs\n0.2; 1; ")
+    merged = benchmark_log.parse(benchmark_log.merge([one, two]))
+    assert merged.planners[0].properties == ["t REAL", "v INTEGER", "w BOOLEAN"]
+    assert merged.planners[0].runs == [{"t REAL": "0.1", "v INTEGER": "3", "w BOOLEAN": ""},
+                                       {"t REAL": "0.2", "v INTEGER": "", "w BOOLEAN": "1"}]
+    text = benchmark_log.merge([one, two])
+    assert "2 runs per planner" in text and "1 seconds spent" in text
+    assert "0.1; 3; ; \n0.2; ; 1; \n" in text
