@@ -437,3 +437,44 @@ def test_error_prefix_and_non_object():
     obj["obstacles"][1]["radius"] = -1
     with pytest.raises(InputError, match=r"problem\.scene\.obstacles\[1\]\.radius"):
         parse_scene(obj, CAR, where="problem.scene")
+
+
+@pytest.mark.parametrize("dim, robot", [(2, {"type": "point"}), (2, BOX_ROBOT),
+                                        (3, {"type": "point"}), (3, {"type": "sphere",
+                                                                    "radius": 0.15})])
+def test_closed_form_distances_agree_with_fcl(dim, robot):
+    """The batched closed forms of trajectory checks against FCL, state by state."""
+    from ompl_spc.core.scene import _ClosedForm
+
+    rng = np.random.default_rng(dim * 10 + len(robot))
+    system = CAR if dim == 2 else NEEDLE
+    obstacles = []
+    for _ in range(6):
+        center = rng.uniform(-2, 2, dim).tolist()
+        if rng.random() < 0.5:
+            obstacles.append({"type": "circle" if dim == 2 else "sphere", "center": center,
+                              "radius": float(rng.uniform(0.1, 0.6))})
+        elif dim == 2:
+            obstacles.append({"type": "box", "center": center,
+                              "size": rng.uniform(0.1, 1.5, 2).tolist(),
+                              "yaw": float(rng.uniform(-3, 3))})
+        else:
+            q = rng.normal(size=4)
+            obstacles.append({"type": "box", "center": center,
+                              "size": rng.uniform(0.1, 1.5, 3).tolist(),
+                              "orientation": (q / np.linalg.norm(q)).tolist()})
+    scene = parse_scene({"bounds": {"low": [-5] * dim, "high": [5] * dim}, "robot": robot,
+                         "obstacles": obstacles}, system)
+    if dim == 2:
+        fibres = SE2(np.column_stack([rng.uniform(-2.5, 2.5, (300, 2)),
+                                      rng.uniform(-3, 3, 300)]))
+    else:
+        fibres = SE3(Rotation.random(300, random_state=rng).as_matrix(),
+                     rng.uniform(-2.5, 2.5, (300, 3)))
+    pos, rot, _, _ = scene._poses(fibres)
+    closed = _ClosedForm(dim, scene.robot, scene.obstacles).distances(pos, rot).min(axis=1)
+    fcl_clearance = scene.clearance(fibres)
+    hits = fcl_clearance < 0
+    assert 5 < hits.sum() < 295  # both kinds of state are tested
+    assert np.all(closed[hits] <= 1e-9)
+    assert np.allclose(closed[~hits], fcl_clearance[~hits], atol=2e-6)

@@ -156,10 +156,10 @@ def test_rank_selections_with_few_or_no_draws():
     columns = candidate_columns(trajectory, GoalResidual(trajectory.group, goal))
     candidates = np.arange(trajectory.n_pieces)
     for draws in (0, 1, 2):
-        selections, conds = rank_selections(columns, candidates, 3, draws,
-                                            np.random.default_rng(draws))
-        assert selections.shape[1] == 3 and len(selections) == len(conds) <= draws
-        assert np.all(np.diff(conds) >= 0)
+        selections, scores = rank_selections(columns, candidates, 3, draws,
+                                             np.random.default_rng(draws))
+        assert selections.shape[1] == 3 and len(selections) == len(scores) <= draws
+        assert np.all(np.diff(scores) <= 0) and np.all((scores >= 0) & (scores <= 1 + 1e-12))
     selections, _ = rank_selections(columns, candidates, 3, 500, np.random.default_rng(0))
     assert len({tuple(s) for s in selections}) == len(selections)  # no repeats
     assert np.all(np.diff(selections, axis=1) > 0)  # distinct pieces, sorted

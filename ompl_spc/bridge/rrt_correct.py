@@ -13,6 +13,7 @@ from Python).
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +34,10 @@ from ..correction import (
 from .space_information import system_of
 from .spaces import state_to_fibre_base, trajectory_to_path
 
-HEADING_WEIGHT = 0.5  # metres per unit of heading-vector difference in nearest neighbours
+ORIENTATION_WEIGHT = 0.5  # metres per unit of chordal orientation distance
+EXTENSION_TRIES = 8  # library paths tried, nearest first, until one does not collide
+HEADING_WEIGHT = 1.0  # metres added to a node's distance to a sample behind it
+FAILURE_PENALTY = 0.5  # metres added to a node's distances per failed extension from it
 
 
 @dataclass(frozen=True)
@@ -78,43 +82,67 @@ class Library:
 
 
 def pose_features(fibre):
-    """(positions, heading vectors) of a batch: SE(2) (cos, sin); SE(3) the body z axis."""
+    """(positions, orientation features) of a batch: SE(2) the heading vector (cos, sin);
+    SE(3) the rotation matrix's entries.  Their Euclidean distance is the chordal distance of
+    the orientations (about the angle for small ones)."""
     if isinstance(fibre, SE2):
-        theta = fibre.params[..., 2]
-        return fibre.params[..., :2], np.stack([np.cos(theta), np.sin(theta)], -1)
-    return fibre.translation, fibre.rotation[..., :, 2]
+        theta = np.real(fibre.params[..., 2])
+        return np.real(fibre.params[..., :2]), np.stack([np.cos(theta), np.sin(theta)], -1)
+    rotation = np.real(fibre.rotation)
+    return np.real(fibre.translation), rotation.reshape(rotation.shape[:-2] + (9,)) / np.sqrt(2)
 
 
-def feature_distance(positions, headings, position, heading):
-    return (np.linalg.norm(positions - position, axis=-1)
-            + HEADING_WEIGHT * np.linalg.norm(headings - heading, axis=-1))
+def pose_distance(positions, orientations, goal: Goal):
+    """Distance of poses to a goal: position error plus ``ORIENTATION_WEIGHT`` times the
+    chordal orientation error when the goal fixes the orientation."""
+    position, orientation = pose_features(goal.fibre)
+    out = np.linalg.norm(positions - position, axis=-1)
+    if goal.fixes_orientation:
+        out = out + ORIENTATION_WEIGHT * np.linalg.norm(orientations - orientation, axis=-1)
+    return out
 
 
 class RRTCorrect(ob.Planner):
     """RRT with path correction inside the tree (RRT-Correct).
 
-    Options (keyword arguments and attributes):
-    ``goal_bias`` (0.2) probability of sampling the goal; ``library_grid`` (5) initial
-    base values per base axis of the Extend library; ``library_paths`` (24) paths per
+    Each iteration either grows the tree towards a random sample or tries to connect it to
+    the goal.  A sample is a position (``position_samples``, the default: the orientation is
+    whatever the extension brings, like the paper's intermediate goals of Algorithm 2, and
+    a position is cheap to reach exactly) or a full pose.  A goal attempt (probability
+    ``goal_bias``) starts from one of the ``goal_candidates`` nodes nearest the goal, drawn
+    at random, so that a node that fails once is not the only one tried.
+
+    Options (keyword arguments and attributes): ``goal_bias`` (0.2); ``goal_candidates``
+    (5); ``position_samples`` (True); ``library_grid`` (5) initial base values per base axis
+    of the Extend library; ``library_paths`` (None: 24 planar, 64 for the needle) paths per
     initial base value; ``library_pieces`` (2) and ``piece_duration`` (1.0 s) their shape;
     ``alpha`` (0.5) pull-back of intermediate goals in SPC with obstacles; ``progress``
     (0.3) the progress a correction must make to be repeated; ``goal_tolerance`` (None:
     the goal's threshold) in metres, radians and base units; ``correction_iterations``
     (150) Newton iterations one ExtendCorrect may spend, which keeps runs repeatable for an
-    ``ompl.util.RNG`` seed; ``correction_time`` (0.4 s) its wall-clock cap, a safety net that
-    bounds how late ``solve`` returns after its termination condition.
+    ``ompl.util.RNG`` seed; ``correction_time`` (0.4 s) its wall-clock cap.
+
+    Statistics, kept after ``solve`` until ``clear``: ``nodes`` (each node's path from the
+    root), ``parents``, ``iterations``, ``corrections`` (ExtendCorrect calls),
+    ``exact_connections`` (corrections that reached their sample or the goal exactly),
+    ``goal_attempts`` and ``stage_times`` (seconds in extend, with its collision checks, and
+    in correct).
     """
 
-    def __init__(self, si, goal_bias=0.2, library_grid=5, library_paths=24, library_pieces=2,
-                 piece_duration=1.0, alpha=0.5, progress=0.3, goal_tolerance=None,
-                 correction_iterations=150, correction_time=0.4, name="RRTCorrect"):
+    def __init__(self, si, goal_bias=0.2, goal_candidates=5, position_samples=True,
+                 library_grid=5, library_paths=None, library_pieces=2, piece_duration=1.0,
+                 alpha=0.5, progress=0.3, goal_tolerance=None, correction_iterations=150,
+                 correction_time=0.4, name="RRTCorrect"):
         super().__init__(si, name)
         self.system = system_of(si)
         self.scene = si.scene
         self.sampling_bounds = si.sampling_bounds
         self.goal_bias = goal_bias
+        self.goal_candidates = goal_candidates
+        self.position_samples = position_samples
         self.library_grid = library_grid
-        self.library_paths = library_paths
+        self.library_paths = (library_paths if library_paths is not None
+                              else 24 if self.system.group is SE2 else 64)
         self.library_pieces = library_pieces
         self.piece_duration = piece_duration
         self.alpha = alpha
@@ -125,8 +153,9 @@ class RRTCorrect(ob.Planner):
         self.library = None
         self.clear()
 
-    OPTIONS = ("goal_bias", "library_grid", "library_paths", "library_pieces", "piece_duration",
-               "alpha", "progress", "goal_tolerance", "correction_iterations", "correction_time")
+    OPTIONS = ("goal_bias", "goal_candidates", "position_samples", "library_grid",
+               "library_paths", "library_pieces", "piece_duration", "alpha", "progress",
+               "goal_tolerance", "correction_iterations", "correction_time")
 
     def settings(self) -> dict:
         """The options by name (the wheel's ``params()`` is not usable from Python)."""
@@ -140,6 +169,9 @@ class RRTCorrect(ob.Planner):
         self.iterations = 0
         self.corrections = 0
         self.exact_connections = 0
+        self.goal_attempts = 0
+        self.stage_times = {"extend": 0.0, "correct": 0.0}
+        self._positions = self._orientations = self._headings = self._failures = None
 
     def setup(self):
         """Builds the Extend library once (seeded from ``ompl.util.RNG``)."""
@@ -167,13 +199,18 @@ class RRTCorrect(ob.Planner):
                                      np.zeros(0))
             self._add(root, -1)
         best = self._best(target)
+        towards_target = Goal(target.fibre, None, target.fixes_orientation)
         while not ptc() and best[1] > tolerance:
             self.iterations += 1
-            towards_goal = rng.random() < self.goal_bias
-            sample = target.fibre if towards_goal else self._sample(rng)
-            node = self._nearest(sample)
-            path = self._extend_correct(node, sample, target if towards_goal else None,
-                                        tolerance, rng, ptc)
+            if rng.random() < self.goal_bias:
+                self.goal_attempts += 1
+                node, towards, end_goal = self._goal_candidate(target, rng), towards_target, target
+            else:
+                towards, end_goal = self._sample(rng), None
+                node = self._nearest(towards)
+            path = self._extend_correct(node, towards, end_goal, tolerance, rng, ptc)
+            if path is None:
+                self._failures[node] += 1
             if path is None or ptc():  # an extension cut short by ptc is not repeatable
                 continue
             self._add(path, node)
@@ -191,36 +228,70 @@ class RRTCorrect(ob.Planner):
     def _add(self, trajectory, parent):
         self.nodes.append(trajectory)
         self.parents.append(parent)
-        pos, head = pose_features(trajectory.final_fibre)
-        pos, head = np.reshape(pos, (1, -1)), np.reshape(head, (1, -1))
-        if len(self.nodes) == 1:
-            self._positions, self._headings = pos, head
-        else:
-            self._positions = np.concatenate([self._positions, pos])
-            self._headings = np.concatenate([self._headings, head])
+        position, orientation = pose_features(trajectory.final_fibre)
+        values = (np.ravel(position), np.ravel(orientation),
+                  _direction_of_travel(trajectory.final_fibre, trajectory.final_base), 0.0)
+        n = len(self.nodes)
+        if self._positions is None or n > len(self._positions):  # grow by doubling
+            size = max(64, 2 * n)
+            grown = [np.zeros((size,) + np.shape(v)) for v in values]
+            if self._positions is not None:
+                for new, old in zip(grown, self._arrays()):
+                    new[:n - 1] = old[:n - 1]
+            self._positions, self._orientations, self._headings, self._failures = grown
+        for array, value in zip(self._arrays(), values):
+            array[n - 1] = value
+
+    def _arrays(self):
+        return self._positions, self._orientations, self._headings, self._failures
 
     def _best(self, target):
         errs = [_goal_error(target, t) for t in self.nodes]
         i = int(np.argmin(errs))
         return i, errs[i]
 
-    def _sample(self, rng):
+    def _nearest(self, towards: Goal) -> int:
+        """The node nearest the sample: by pose, or for a position sample by position plus
+        ``HEADING_WEIGHT`` (1 - cos) of the angle between the node's direction of travel
+        and the sample's direction (a car or needle reaches what is ahead of it), plus the
+        penalty of the node's failed extensions."""
+        n = len(self.nodes)
+        positions = self._positions[:n]
+        if towards.fixes_orientation:
+            distance = pose_distance(positions, self._orientations[:n], towards)
+        else:
+            offset = towards.position - positions
+            length = np.linalg.norm(offset, axis=1)
+            ahead = np.einsum("ij,ij->i", self._headings[:n], offset) / np.maximum(length,
+                                                                                   1e-9)
+            distance = length + HEADING_WEIGHT * 0.5 * (1.0 - ahead)
+        return int(np.argmin(distance + FAILURE_PENALTY * self._failures[:n]))
+
+    def _goal_candidate(self, target: Goal, rng) -> int:
+        """One of the ``goal_candidates`` nodes nearest the goal (failed extensions count
+        against a node), at random."""
+        n = len(self.nodes)
+        distance = pose_distance(self._positions[:n], self._orientations[:n], target)
+        distance = distance + FAILURE_PENALTY * self._failures[:n]
+        k = min(self.goal_candidates, n)
+        return int(rng.choice(np.argpartition(distance, k - 1)[:k]))
+
+    def _sample(self, rng) -> Goal:
+        """A random position (with a random orientation unless ``position_samples``)."""
         position = rng.uniform(*self.sampling_bounds)
         if self.system.group is SE2:
-            return SE2(np.array([*position, rng.uniform(-np.pi, np.pi)]))
-        q = rng.normal(size=4)
-        return SE3.from_quaternion(q / np.linalg.norm(q), position)
+            fibre = SE2(np.array([*position, rng.uniform(-np.pi, np.pi)]))
+        else:
+            q = rng.normal(size=4)
+            fibre = SE3.from_quaternion(q / np.linalg.norm(q), position)
+        return Goal(fibre, None, orientation=not self.position_samples)
 
-    def _nearest(self, sample):
-        pos, head = pose_features(sample)
-        return int(np.argmin(feature_distance(self._positions, self._headings, pos, head)))
-
-    def _extend(self, node, sample, end_goal):
-        """Library path that, moved to the node by the group action, ends nearest the sample.
-
-        A transition piece first drives the node's base to the path's initial base (and, for
-        the goal, a last one to the goal's base); returns the extended path from the root.
-        """
+    def _extend(self, node, towards: Goal, end_goal):
+        """The extended path from the root: the node's path, a transition piece from the
+        node's base to the library's nearest initial base, then the library path that,
+        moved to the node by the group action, ends nearest ``towards``, or the next
+        nearest when it collides (``EXTENSION_TRIES`` in all); for the goal a last
+        transition piece to the goal's base.  None when every try collides."""
         path = self.nodes[node]
         lib = self.library
         g = lib.nearest_start(path.final_base)
@@ -228,43 +299,60 @@ class RRTCorrect(ob.Planner):
         lead = Trajectory.create(self.system, path.final_fibre, path.final_base, ctrl[None],
                                  dur[None])
         anchor = lead.final_fibre
-        ends = anchor.compose(lib.ends[g * lib.controls.shape[1]:(g + 1) * lib.controls.shape[1]])
-        pos, head = pose_features(ends)
-        spos, shead = pose_features(sample)
-        choice = int(np.argmin(feature_distance(pos, head, spos, shead)))
-        pieces = Trajectory.create(self.system, anchor, lib.starts[g], lib.controls[g, choice],
-                                   lib.durations[g, choice])
-        extended = path.then(lead).then(pieces)
-        if end_goal is not None and end_goal.fixes_base:
-            end_base = end_goal.base_from(pieces.final_base)
-            ctrl, dur = transition(self.system.limits, pieces.final_base, end_base)
-            extended = extended.then(Trajectory.create(self.system, pieces.final_fibre,
-                                                       pieces.final_base, ctrl[None],
-                                                       dur[None]))
-        return Trajectory.create(self.system, extended.start_fibre, extended.start_base,
-                                 extended.controls, extended.durations)
+        count = lib.controls.shape[1]
+        ends = anchor.compose(lib.ends[g * count:(g + 1) * count])
+        ranked = np.argsort(pose_distance(*pose_features(ends), towards))
+        for choice in ranked[:EXTENSION_TRIES]:
+            new = lead.then(Trajectory.create(self.system, anchor, lib.starts[g],
+                                              lib.controls[g, choice], lib.durations[g, choice]))
+            if end_goal is not None and end_goal.fixes_base:
+                ctrl, dur = transition(self.system.limits, new.final_base,
+                                       end_goal.base_from(new.final_base))
+                new = new.then(Trajectory.create(self.system, new.final_fibre, new.final_base,
+                                                 ctrl[None], dur[None]))
+            new = Trajectory.create(self.system, path.final_fibre, path.final_base,
+                                    new.controls, new.durations)
+            if self.scene is None or self.scene.trajectory_valid(new):
+                extended = path.then(new)
+                return Trajectory.create(self.system, extended.start_fibre,
+                                         extended.start_base, extended.controls,
+                                         extended.durations)
+        return None
 
-    def _extend_correct(self, node, sample, end_goal, tolerance, rng, stop=None):
-        """Algorithm 5: extend, then SPC with obstacles towards the sample (the extended path
+    def _extend_correct(self, node, towards: Goal, end_goal, tolerance, rng, stop=None):
+        """Algorithm 5: extend, then SPC with obstacles towards ``towards`` (the extended path
         is the original plan).  Returns a collision-free path from the root, or None."""
-        extended = self._extend(node, sample, end_goal)
-        new_part = extended.slice(self.nodes[node].n_pieces, extended.n_pieces)
-        if self.scene is not None and not self.scene.trajectory_valid(new_part):
+        began = time.perf_counter()
+        extended = self._extend(node, towards, end_goal)
+        checked_at = time.perf_counter()
+        self.stage_times["extend"] += checked_at - began
+        if extended is None:
             return None
         self.corrections += 1
         options = CorrectionOptions(  # samples need not be reached: no restarts, no search
-            SolverOptions(progress=self.progress, last_resort=False),
+            SolverOptions(progress=self.progress, last_resort=False,
+                          fallback=end_goal is not None and towards.fixes_orientation),
             ObstacleOptions(alpha=self.alpha, restarts=0), SearchOptions(share=0.0),
             seed=int(rng.integers(2**31)))
-        towards = Goal(sample) if end_goal is None else Goal(end_goal.fibre, None,
-                                                             end_goal.fixes_orientation)
         result = correct(extended, towards, tolerance, scene=self.scene, original=extended,
                          options=options, time_limit=self.correction_time,
                          max_iterations=self.correction_iterations, stop=stop)
+        self.stage_times["correct"] += time.perf_counter() - checked_at
         if result.success:
             self.exact_connections += 1
             return result.trajectory
         return result.closest if result.closest is not None else extended
+
+
+def _direction_of_travel(fibre, base, still=0.05):
+    """Unit vector of the robot's motion (heading, backwards when v < 0), zero when it
+    stands (|v| < ``still``)."""
+    if isinstance(fibre, SE2):
+        theta = float(np.real(fibre.params[2]))
+        heading = np.array([np.cos(theta), np.sin(theta)])
+    else:
+        heading = np.real(fibre.rotation[:, 2])
+    return heading * (np.sign(base[0]) if abs(base[0]) >= still else 0.0)
 
 
 def _goal_of(system, goal, si) -> Goal:

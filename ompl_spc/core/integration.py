@@ -172,6 +172,21 @@ def needle_substeps(base0, controls, durations, curvature):
     return np.maximum(1, np.ceil(rate * durations / NEEDLE_TURN_PER_STEP)).astype(np.int64)
 
 
+def _product_along_steps(rot, trans):
+    """SE3 product over axis 1 (the sub-steps of each piece, in order) by pairwise
+    reduction: log2(steps) rounds of array products instead of a loop over steps."""
+    while rot.shape[1] > 1:
+        if rot.shape[1] % 2:  # pad with the identity
+            pad = np.zeros_like(rot[:, :1])
+            pad[:, 0] = np.eye(3)
+            rot = np.concatenate([rot, pad], 1)
+            trans = np.concatenate([trans, np.zeros_like(trans[:, :1])], 1)
+        first, second = rot[:, 0::2], rot[:, 1::2]
+        trans = trans[:, 0::2] + np.einsum("nkij,nkj->nki", first, trans[:, 1::2])
+        rot = first @ second
+    return SE3(rot[:, 0], trans[:, 0])
+
+
 def _bracket_right(x, y):
     """Bracket for g' = g A: transposing the left-multiplication Magnus series flips it."""
     return SE3.bracket(y, x)
@@ -200,12 +215,12 @@ class NeedlePieces(_Prepared):
         a1 = h * mid
         a2 = h * h * needle_twist(controls[owner, 0], controls[owner, 1], curvature)
         c1 = _bracket_right(a1, a2)
-        c2 = _bracket_right(a1, c1) / -60.0
+        # the brackets that need c1, then those that need c2, two at a time (fewer calls)
+        c2, b3 = _bracket_right(np.stack([a1, c1]), np.stack([c1, a2]))
+        c2 = c2 / -60.0
+        b4, b5 = _bracket_right(np.stack([a1, c1]), np.stack([c2, c2]))
         # Omega(c) = c B1 + c^2 B2 + c^3 B3 + c^4 B4 + c^5 B5
-        coefficients = np.stack([a1, _bracket_right(-20.0 * a1, a2) / 240.0,
-                                 _bracket_right(c1, a2) / 240.0,
-                                 _bracket_right(-20.0 * a1, c2) / 240.0,
-                                 _bracket_right(c1, c2) / 240.0])
+        coefficients = np.stack([a1, c1 / -12.0, b3 / 240.0, b4 / -12.0, b5 / 240.0])
         # padded to (5, pieces, max sub-steps, 6); zero twists are identity sub-steps
         self.coefficients = np.zeros((5, self.count, int(substeps.max(initial=1)), 6))
         self.coefficients[:, owner, index] = coefficients
@@ -227,11 +242,7 @@ class NeedlePieces(_Prepared):
         b = self.coefficients
         omega = cs * (b[0] + cs * (b[1] + cs * (b[2] + cs * (b[3] + cs * b[4]))))
         steps = SE3.exp(omega)
-        rot, trans = steps.rotation[:, 0], steps.translation[:, 0]
-        for k in range(1, omega.shape[1]):
-            trans = trans + np.einsum("nij,nj->ni", rot, steps.translation[:, k])
-            rot = rot @ steps.rotation[:, k]
-        result = SE3(rot, trans)
+        result = _product_along_steps(steps.rotation, steps.translation)
         if not derivative:
             return result, None
         value = SE3(result.rotation.real, result.translation.real)

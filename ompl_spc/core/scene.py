@@ -27,6 +27,7 @@ _BROADPHASE_FROM = 5  # obstacles; below this, fcl.collide against the nearby on
 _POINT_ADVANCE = 0.02  # m a point robot moves between samples in first_collision
 _CONTACT_TOL = 1e-4  # s, precision of first_collision's contact time
 _GRAZE_TOL = 1e-6  # s, shortest interval first_collision bisects between valid states
+_SPLIT = 8  # parts an open interval is cut into per level of first_collision's search
 SHAPES = {  # position dimension -> role -> allowed types
     2: {"robot": ("point", "box"), "obstacle": ("box", "circle")},
     3: {"robot": ("point", "sphere"), "obstacle": ("box", "sphere")},
@@ -71,11 +72,10 @@ class Scene:
         self._robot_radius = _bounding_radius(robot)
         self._objects = [fcl.CollisionObject(_geometry(o, self.dim), _transform(o, self.dim))
                          for o in self.obstacles]
-        self._centers = np.array([o.center for o in self.obstacles]).reshape(-1, self.dim)
-        self._reach = np.array([_bounding_radius(o) for o in self.obstacles]) + self._robot_radius
         # distance the robot moves per sample in first_collision: its smallest half-size
         self._advance = (_POINT_ADVANCE if robot.type == "point" else robot.radius
                          if robot.type == "sphere" else float(np.min(robot.size)) / 2)
+        self._geometry = _ClosedForm(self.dim, robot, self.obstacles)
         self._collision_request = fcl.CollisionRequest()
         self._distance_request = fcl.DistanceRequest()
         self._manager = None
@@ -121,6 +121,14 @@ class Scene:
         down to 1e-6 s between valid states.  A contact can only be missed if it
         penetrates less than about V 1e-6 s plus FCL's distance error (~1e-5 m).
         """
+        return self._check(trajectory, resolution, earliest=True)
+
+    def trajectory_valid(self, trajectory) -> bool:
+        """True when ``first_collision`` would find none (stops at the first invalid
+        sample instead of locating the contact)."""
+        return self._check(trajectory, None, earliest=False) is None
+
+    def _check(self, trajectory, resolution, earliest):
         if trajectory.n_pieces == 0:
             return None if self.valid(trajectory.start_fibre) else 0.0
         speed = self._speeds(trajectory)
@@ -135,10 +143,9 @@ class Scene:
         margin[need] = self._margins(fibre[need], exact=True)
         if margin[0] <= 0:
             return 0.0
+        if not earliest and np.any(margin <= 0):
+            return float(times[np.argmax(margin <= 0)])  # a collision, not the first
         return self._bisect(trajectory, times[:-1], margin[:-1], times[1:], margin[1:], speed)
-
-    def trajectory_valid(self, trajectory) -> bool:
-        return self.first_collision(trajectory) is None
 
     # --- internals -----------------------------------------------------------------------
     def _poses(self, fibre):
@@ -163,8 +170,10 @@ class Scene:
         return np.minimum(pos - self.bounds_low, self.bounds_high - pos).min(axis=1)
 
     def _gaps(self, pos):
-        """Lower bounds (N, M) on the robot-obstacle distances, from bounding circles."""
-        return np.linalg.norm(pos[:, None, :] - self._centers[None], axis=-1) - self._reach
+        """Lower bounds (N, M) on the robot-obstacle distances: from the robot's centre to
+        each obstacle (exact for circles and spheres, the point-box distance for boxes)
+        less the robot's bounding radius."""
+        return self._geometry.centre_distances(pos) - self._robot_radius
 
     def _place(self, rot, trans):
         self._robot.setRotation(rot)
@@ -204,15 +213,14 @@ class Scene:
 
     def _margins(self, fibre, exact):
         """Margins min(clearance, distance to the bounds), > 0 iff valid; with ``exact``
-        False only lower bounds from the bounding circles."""
-        pos, rot, trans, _ = self._poses(fibre)
-        gaps = self._gaps(pos)
+        False only lower bounds from the bounding circles.  Exact margins come from the
+        closed-form distances of ``_ClosedForm``, all states and obstacles at once."""
+        pos, rot, _, _ = self._poses(fibre)
         bound = self._bounds_margin(pos)
-        margin = np.minimum(bound, gaps.min(axis=1, initial=np.inf))
         if exact:
-            for i in np.flatnonzero(bound > 0):
-                margin[i] = self._nearest(rot[i], trans[i], gaps[i], bound[i])
-        return margin
+            return np.minimum(bound, self._geometry.distances(pos, rot).min(axis=1,
+                                                                          initial=np.inf))
+        return np.minimum(bound, self._gaps(pos).min(axis=1, initial=np.inf))
 
     def _speeds(self, trajectory):
         """Per piece, a bound on the speed of every point of the robot."""
@@ -227,10 +235,12 @@ class Scene:
     def _bisect(self, trajectory, t0, m0, t1, m1, speed):
         """Earliest invalid time in the intervals (t0, t1] with margins m0 > 0 and m1, or None.
 
-        All open intervals are halved together, level by level, until certified, short
-        enough, or later than an invalid time already found.
+        All open intervals are cut together into ``_SPLIT`` parts, level by level, until
+        certified, short enough, or later than an invalid time already found (eight parts a
+        level need a third of the levels of halving, and a level's cost is mostly fixed).
         """
         hit = np.inf
+        fractions = np.arange(1, _SPLIT) / _SPLIT
         while True:
             keep = ~_certified(m0, m1, speed * (t1 - t0)) & (t0 < hit)
             short = t1 - t0 <= np.where(m1 <= 0, _CONTACT_TOL, _GRAZE_TOL)
@@ -238,12 +248,119 @@ class Scene:
             t0, m0, t1, m1, speed = (a[keep & ~short] for a in (t0, m0, t1, m1, speed))
             if not t0.size:
                 return None if hit == np.inf else float(hit)
-            tm = 0.5 * (t0 + t1)
-            mm = self._margins(_states_at(trajectory, tm), exact=True)
-            hit = np.min(tm[mm <= 0], initial=hit)
-            t0, t1 = np.concatenate([t0, tm]), np.concatenate([tm, t1])
-            m0, m1 = np.concatenate([m0, mm]), np.concatenate([mm, m1])
-            speed = np.tile(speed, 2)
+            inner = t0[:, None] + (t1 - t0)[:, None] * fractions  # (open, _SPLIT - 1)
+            mi = self._margins(_states_at(trajectory, inner.ravel()), exact=True)
+            mi = mi.reshape(inner.shape)
+            hit = np.min(inner[mi <= 0], initial=hit)
+            times = np.concatenate([t0[:, None], inner, t1[:, None]], axis=1)
+            margins = np.concatenate([m0[:, None], mi, m1[:, None]], axis=1)
+            t0, t1 = times[:, :-1].ravel(), times[:, 1:].ravel()
+            m0, m1 = margins[:, :-1].ravel(), margins[:, 1:].ravel()
+            speed = np.repeat(speed, _SPLIT)
+
+
+class _ClosedForm:
+    """Robot-obstacle distances of many states at once, in closed form (NumPy), for the
+    margins of ``first_collision``: FCL answers one pair per call, which dominated the cost
+    of checking paths near obstacles.  A distance <= 0 means contact; inside is -1 (FCL's
+    convention).  Planar: rectangles (separating axes for overlap, nearest corners for the
+    distance of disjoint ones) and circles; spatial: a point or sphere against spheres and
+    rotated boxes.  ``tests/test_scene.py`` holds them against FCL and exact geometry."""
+
+    def __init__(self, dim, robot: Shape, obstacles):
+        self.dim = dim
+        self.robot = robot
+        self.robot_radius = robot.radius if robot.type == "sphere" else 0.0
+        round_ = [o for o in obstacles if o.type in ("circle", "sphere")]
+        boxes = [o for o in obstacles if o.type == "box"]
+        self.order = np.array([obstacles.index(o) for o in round_ + boxes], dtype=np.int64)
+        self.centers = np.array([o.center for o in round_]).reshape(-1, dim)
+        self.radii = np.array([o.radius for o in round_])
+        self.box_centers = np.array([o.center for o in boxes]).reshape(-1, dim)
+        self.box_halves = np.array([o.size / 2 for o in boxes]).reshape(-1, dim)
+        if dim == 2:
+            self.box_rotations = np.array([_rot2(o.yaw) for o in boxes]).reshape(-1, 2, 2)
+        else:
+            self.box_rotations = np.array(
+                [Rotation.from_quat(o.orientation, scalar_first=True).as_matrix()
+                 if o.orientation is not None else np.eye(3) for o in boxes]).reshape(-1, 3, 3)
+
+    def distances(self, pos, rot):
+        """(N, M) distances from the robot at ``pos`` (N, dim) with FCL rotations ``rot``
+        (N, 3, 3) to the obstacles, in the scene's order."""
+        parts = []
+        if len(self.radii):
+            parts.append(self._to_round(pos, rot))
+        if len(self.box_halves):
+            parts.append(self._to_boxes(pos, rot))
+        return self._in_order(parts, len(pos))
+
+    def centre_distances(self, pos):
+        """(N, M) distances from points (the robot's centre) to the obstacles."""
+        parts = []
+        if len(self.radii):
+            parts.append(np.linalg.norm(pos[:, None] - self.centers[None], axis=-1) - self.radii)
+        if len(self.box_halves):
+            local = np.einsum("nmj,mji->nmi", pos[:, None] - self.box_centers[None],
+                              self.box_rotations)
+            parts.append(_outside(local, self.box_halves[None]))
+        return self._in_order(parts, len(pos))
+
+    def _in_order(self, parts, n):
+        out = np.concatenate(parts, axis=1) if parts else np.zeros((n, 0))
+        result = np.empty_like(out)
+        result[:, self.order] = out
+        return result
+
+    def _to_round(self, pos, rot):
+        if self.dim == 2 and self.robot.type == "box":  # circle centres in the robot's frame
+            local = np.einsum("nmj,nji->nmi", self.centers[None] - pos[:, None], rot[:, :2, :2])
+            return _outside(local, self.robot.size / 2) - self.radii
+        gap = np.linalg.norm(pos[:, None] - self.centers[None], axis=-1)
+        return gap - self.radii - self.robot_radius
+
+    def _to_boxes(self, pos, rot):
+        local = np.einsum("nmj,mji->nmi", pos[:, None] - self.box_centers[None],
+                          self.box_rotations)  # robot centres in the boxes' frames
+        if not (self.dim == 2 and self.robot.type == "box"):
+            return _outside(local, self.box_halves[None]) - self.robot_radius
+        robot_half = self.robot.size / 2
+        robot_axes = rot[:, :2, :2]  # columns: the robot's axes
+        box_axes = self.box_rotations
+        offset = self.box_centers[None] - pos[:, None]  # (N, M, 2)
+        separated = np.zeros(offset.shape[:2], dtype=bool)
+        for axes in (robot_axes[:, None], box_axes[None]):  # (., ., 2, 2)
+            for k in range(2):
+                axis = axes[..., :, k]
+                reach_robot = (robot_half[0] * np.abs(np.einsum("...i,...i", axis,
+                                                                robot_axes[:, None, :, 0]))
+                               + robot_half[1] * np.abs(np.einsum("...i,...i", axis,
+                                                                  robot_axes[:, None, :, 1])))
+                reach_box = (self.box_halves[None, :, 0] * np.abs(np.einsum(
+                    "...i,...i", axis, box_axes[None, :, :, 0]))
+                    + self.box_halves[None, :, 1] * np.abs(np.einsum(
+                        "...i,...i", axis, box_axes[None, :, :, 1])))
+                separated |= np.abs(np.einsum("...i,...i", offset, axis)) > reach_robot + \
+                    reach_box
+        corners = _CORNERS * robot_half  # (4, 2) in the robot's frame
+        robot_corners = pos[:, None] + np.einsum("ij,nkj->nik", corners, robot_axes)  # (N, 4, 2)
+        in_box = np.einsum("nimj,mjk->nimk",
+                           robot_corners[:, :, None] - self.box_centers[None, None],
+                           box_axes)
+        first = _outside(in_box, self.box_halves[None, None]).min(axis=1)
+        box_corners = self.box_centers[:, None] + np.einsum(
+            "mij,mkj->mik", _CORNERS[None] * self.box_halves[:, None], box_axes)  # (M, 4, 2)
+        in_robot = np.einsum("nmij,njk->nmik", box_corners[None] - pos[:, None, None],
+                             robot_axes)
+        second = _outside(in_robot, robot_half).min(axis=2)
+        return np.where(separated, np.minimum(first, second), -1.0)
+
+
+def _outside(local, half):
+    """Distance from points (in a box's frame) to the box (half sizes ``half``), -1 inside."""
+    excess = np.abs(local) - half
+    distance = np.linalg.norm(np.maximum(excess, 0.0), axis=-1)
+    return np.where(np.all(excess < 0, axis=-1), -1.0, distance)
 
 
 def _states_at(trajectory, times):

@@ -76,8 +76,11 @@ class Trajectory:
 
     @cached_property
     def stretch_twists(self):
-        """d(piece end transform)/dc at c = 1 as body twists, shape (n, dim G)."""
-        return self.prepared.transforms(derivative=True)[1]
+        """d(piece end transform)/dc at c = 1 as body twists, shape (n, dim G); the end
+        transforms come with them, and are kept."""
+        pieces, twists = self.prepared.transforms(derivative=True)
+        self.__dict__.setdefault("transforms", pieces)
+        return twists
 
     @cached_property
     def knots(self):
@@ -208,23 +211,27 @@ class Trajectory:
     def sample(self, max_step: float):
         """States every ``max_step`` of time at most (piece boundaries included).
 
-        Returns (times, fibre batch, base (N, 2), piece index per sample); the first
-        sample is the start state.
+        Each piece is cut into equal parts no longer than ``max_step``, all parts are
+        integrated at once (each with its share of the piece's sub-steps) and chained by
+        prefix products, so the cost grows with the number of samples, not with samples
+        times sub-steps.  Returns (times, fibre batch, base (N, 2), piece index per sample);
+        the first sample is the start state.
         """
         counts = np.maximum(1, np.ceil(self.durations / max_step - 1e-9)).astype(np.int64)
         piece = np.repeat(np.arange(self.n_pieces), counts)
-        k = np.arange(piece.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts) + 1
-        partial = self.durations[piece] * k / counts[piece]
-        base0 = self.base_knots[:-1][piece]
+        if piece.size == 0:
+            return (np.zeros(1), _stack(self.group, [self.start_fibre]), self.start_base[None],
+                    np.zeros(1, np.int64))
+        index = np.arange(piece.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+        part = (self.durations / counts)[piece]
         controls = self.controls[piece]
-        substeps = np.maximum(1, np.ceil(self.substeps[piece] * k / counts[piece])).astype(np.int64)
-        rel = self.system.pieces(base0, controls, partial, substeps)[0]
-        fibre = self.knots[:-1][piece].compose(rel)
-        group = self.group
-        starts = np.concatenate([[0.0], np.cumsum(self.durations)[:-1]])
-        times = np.concatenate([[0.0], starts[piece] + partial])
-        base = np.concatenate([self.start_base[None], base0 + controls * partial[:, None]])
-        return (times, _stack(group, [self.start_fibre, fibre]), base,
+        base0 = self.base_knots[:-1][piece] + controls * (index * part)[:, None]
+        substeps = np.maximum(1, np.ceil(self.substeps / counts).astype(np.int64))[piece]
+        parts = self.system.pieces(base0, controls, part, substeps)[0]
+        fibre = self.start_fibre.compose(self.group.cumulative(parts))
+        times = np.concatenate([[0.0], np.cumsum(part)])
+        base = np.concatenate([self.start_base[None], base0 + controls * part[:, None]])
+        return (times, _stack(self.group, [self.start_fibre, fibre]), base,
                 np.concatenate([[0], piece]))
 
     def state_at(self, time: float):

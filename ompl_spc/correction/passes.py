@@ -26,7 +26,7 @@ from .options import SolverOptions
 from .plan import Plan
 from .residual import GoalResidual, distance
 from .result import StageOutcome, Status
-from .selection import MAX_CONDITION, candidate_columns, rank_selections, segment_length
+from .selection import MIN_SCORE, candidate_columns, rank_selections, segment_length
 from .solvers import Solution, solve_cg, solve_continued, solve_newton
 
 
@@ -40,6 +40,7 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
     dim = residual.dim
     solver = solve_newton if options.method == "newton" else solve_cg
     stop = 1e-3 * tolerance
+    plan.trajectory.stretch_twists  # noqa: B018 (computes the transforms along with them)
     r = residual.residual(plan.trajectory.final_fibre.matrix())
     passes = 0
     while True:
@@ -62,8 +63,8 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
         enough = dist * (1.0 - options.progress)
         best, chosen = None, None
         columns = candidate_columns(current, residual)
-        selections, conds = rank_selections(columns, candidates, dim, options.selections, rng)
-        for selection in selections[conds < MAX_CONDITION][:options.retries]:
+        selections, scores = rank_selections(columns, candidates, dim, options.selections, rng)
+        for selection in selections[scores > MIN_SCORE][:options.retries]:
             found = solver(StretchModel(current, selection), residual, low[selection],
                            options.max_stretch, stop, budget=budget)
             if best is None or found.distance < best.distance:

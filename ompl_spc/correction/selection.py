@@ -7,7 +7,7 @@ import numpy as np
 from ..core.trajectory import Trajectory
 from .residual import GoalResidual
 
-MAX_CONDITION = 1e8  # selections worse than this cannot move the end in every direction
+MIN_SCORE = 1e-9  # selections below this cannot move the end in every direction
 
 
 def candidate_columns(trajectory: Trajectory, residual: GoalResidual):
@@ -24,25 +24,36 @@ def candidate_columns(trajectory: Trajectory, residual: GoalResidual):
 
 
 def rank_selections(columns, candidates, dim, draws, rng):
-    """Distinct random selections of ``dim`` candidates (rows), best condition number first."""
+    """Distinct random selections of ``dim`` candidates, best first, with their scores.
+
+    A selection's score is the Hadamard ratio of its Jacobian columns, |det| over the
+    product of the column lengths: 1 for orthogonal stretch directions, 0 for dependent
+    ones (a cheap stand-in for the condition number, which costs twice as much).
+    """
     m = len(candidates)
-    if m < dim:
+    if m < dim or draws == 0:
         return np.zeros((0, dim), np.int64), np.zeros(0)
     if m < 4 * dim:
         picks = np.argsort(rng.random((draws, m)), axis=1)[:, :dim]
     else:  # cheap for long paths: draw with replacement, drop the rare repeats
         picks = rng.integers(0, m, size=(draws, dim))
-    picks = np.sort(picks, axis=1)
-    picks = picks[np.all(np.diff(picks, axis=1) > 0, axis=1)]
-    mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, dim, dim)
+    picks = _distinct_rows(np.sort(picks, axis=1), m)
+    mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, rows, dim)
     with np.errstate(all="ignore"):
-        conds = np.linalg.cond(mats, "fro")  # within a factor dim of the 2-norm's, 3x cheaper
-    conds = np.where(np.isfinite(conds), conds, np.inf)
-    order = np.lexsort((*picks.T[::-1], conds))  # by condition; repeated draws side by side
-    picks, conds = picks[order], conds[order]
-    first = np.ones(len(picks), dtype=bool)
-    first[1:] = np.any(picks[1:] != picks[:-1], axis=1)
-    return candidates[picks[first]], conds[first]
+        scores = np.abs(np.linalg.det(mats)) / np.prod(np.linalg.norm(mats, axis=1), axis=-1)
+    scores = np.where(np.isfinite(scores), scores, 0.0)
+    order = np.argsort(-scores, kind="stable")
+    return candidates[picks[order]], scores[order]
+
+
+def _distinct_rows(picks, m):
+    """Rows of distinct entries, each row once (by an integer code per row: np.unique with
+    axis=0 costs ten times more)."""
+    picks = picks[np.all(np.diff(picks, axis=1) > 0, axis=1)]
+    if float(m) ** picks.shape[1] >= 2.0**62:  # codes would overflow: keep the rare repeats
+        return picks
+    _, first = np.unique(picks @ (m ** np.arange(picks.shape[1])), return_index=True)
+    return picks[np.sort(first)]
 
 
 def segment_length(trajectory: Trajectory, max_segment: float) -> float:
