@@ -15,7 +15,7 @@ from ompl import util as ou
 import ompl_spc
 from ompl_spc.app import figures
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "plan_car.json"
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "plan_car_search.json"
 SEED, TIME = 2, 30.0
 
 

@@ -55,6 +55,7 @@ def main():
     write("simulate.jsonl", trajectories)
     write("plan_car.json", generate.planning_problem(np.random.default_rng(2)))
     write("plan_needle.json", generate.needle_problem(np.random.default_rng(7)))
+    write("plan_car_search.json", generate.planning_problem(np.random.default_rng(11), boxes=14))
     free = generate.planning_problem(np.random.default_rng(5), boxes=0)
     del free["scene"]
     write("plan_car_free.json", free)

@@ -14,6 +14,7 @@ with equal axes; 3-D figures get equal scales on every axis.
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -194,7 +195,7 @@ def draw_tree(ax, nodes, step=0.05):
 
 
 def finish(ax, title, legend_loc="best"):
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 80), fontsize=10)
     handles, labels = ax.get_legend_handles_labels()
     unique = dict(zip(labels, handles))
     ax.legend(unique.values(), unique.keys(), loc=legend_loc, fontsize=8)
@@ -260,7 +261,9 @@ def correction_figure(problem, result, name=None):
 def tree_figure(problem, nodes, parents, solution=None, title=""):
     """RRT-Correct's search (paper Fig. 10): left, every node's whole path from the root
     (the bouquet); right, the tree, each node's end joined to the node it was extended
-    from."""
+    from.  In 3-D one view of the bouquet and the tree's nodes."""
+    if problem.system.group is not SE2:
+        return _spatial_tree_figure(problem, nodes, solution, title)
     plt = pyplot()
     scene = problem.scene
     fig, axes = plt.subplots(1, 2, figsize=(13, 6.6))
@@ -288,5 +291,20 @@ def tree_figure(problem, nodes, parents, solution=None, title=""):
         ax.set_ylabel("y [m]")
         finish(ax, "paths of all nodes (bouquet)" if panel == "bouquet"
                else "tree structure", legend_loc="upper left")
-    fig.suptitle(title)
+    fig.suptitle(textwrap.fill(title, 140))
+    return fig
+
+
+def _spatial_tree_figure(problem, nodes, solution, title):
+    low, high = problem.sampling_bounds
+    fig, ax = spatial_axes(np.array([low, high]))
+    if problem.scene is not None:
+        draw_scene(ax, problem.scene)
+    draw_tree(ax, nodes)
+    ends = np.array([np.real(np.ravel(t.final_fibre.translation)) for t in nodes])
+    ax.plot(*ends.T, ".", color="C0", ms=3, label=f"nodes ({len(nodes)})")
+    if solution is not None:
+        draw_path(ax, solution, "solution", step=0.05)
+    mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
+    finish(ax, title, legend_loc="upper left")
     return fig

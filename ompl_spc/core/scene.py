@@ -217,10 +217,12 @@ class Scene:
         closed-form distances of ``_ClosedForm``, all states and obstacles at once."""
         pos, rot, _, _ = self._poses(fibre)
         bound = self._bounds_margin(pos)
-        if exact:
-            return np.minimum(bound, self._geometry.distances(pos, rot).min(axis=1,
-                                                                          initial=np.inf))
-        return np.minimum(bound, self._gaps(pos).min(axis=1, initial=np.inf))
+        centre = self._geometry.centre_distances(pos)
+        lower = centre - self._robot_radius
+        if not exact:
+            return np.minimum(bound, lower.min(axis=1, initial=np.inf))
+        upper = centre.min(axis=1, initial=np.inf)
+        return np.minimum(bound, self._geometry.nearest(pos, rot, lower, upper))
 
     def _speeds(self, trajectory):
         """Per piece, a bound on the speed of every point of the robot."""
@@ -265,95 +267,99 @@ class _ClosedForm:
     of checking paths near obstacles.  A distance <= 0 means contact; inside is -1 (FCL's
     convention).  Planar: rectangles (separating axes for overlap, nearest corners for the
     distance of disjoint ones) and circles; spatial: a point or sphere against spheres and
-    rotated boxes.  ``tests/test_scene.py`` holds them against FCL and exact geometry."""
+    rotated boxes.  Pairs (state, obstacle) are evaluated only where they can be the
+    nearest.  ``tests/test_scene.py`` holds them against FCL."""
 
     def __init__(self, dim, robot: Shape, obstacles):
         self.dim = dim
         self.robot = robot
+        self.planar_box = dim == 2 and robot.type == "box"
         self.robot_radius = robot.radius if robot.type == "sphere" else 0.0
-        round_ = [o for o in obstacles if o.type in ("circle", "sphere")]
-        boxes = [o for o in obstacles if o.type == "box"]
-        self.order = np.array([obstacles.index(o) for o in round_ + boxes], dtype=np.int64)
-        self.centers = np.array([o.center for o in round_]).reshape(-1, dim)
-        self.radii = np.array([o.radius for o in round_])
-        self.box_centers = np.array([o.center for o in boxes]).reshape(-1, dim)
-        self.box_halves = np.array([o.size / 2 for o in boxes]).reshape(-1, dim)
-        if dim == 2:
-            self.box_rotations = np.array([_rot2(o.yaw) for o in boxes]).reshape(-1, 2, 2)
-        else:
-            self.box_rotations = np.array(
-                [Rotation.from_quat(o.orientation, scalar_first=True).as_matrix()
-                 if o.orientation is not None else np.eye(3) for o in boxes]).reshape(-1, 3, 3)
+        self.round = np.array([o.type in ("circle", "sphere") for o in obstacles], dtype=bool)
+        self.centers = np.array([o.center for o in obstacles]).reshape(-1, dim)
+        self.radii = np.array([o.radius if o.radius is not None else 0.0 for o in obstacles])
+        self.halves = np.array([o.size / 2 if o.type == "box" else np.zeros(dim)
+                                for o in obstacles]).reshape(-1, dim)
+        self.rotations = np.array([self._rotation(o) for o in obstacles]).reshape(-1, dim, dim)
+
+    def _rotation(self, obstacle):
+        if self.dim == 2:
+            return _rot2(obstacle.yaw)
+        if obstacle.orientation is None:
+            return np.eye(3)
+        return Rotation.from_quat(obstacle.orientation, scalar_first=True).as_matrix()
+
+    def centre_distances(self, pos):
+        """(N, M) distances from points (the robot's centre) to the obstacles; an upper
+        bound of the robot's distance, and, less its bounding radius, a lower bound."""
+        local = np.einsum("nmj,mji->nmi", pos[:, None] - self.centers[None], self.rotations)
+        return np.where(self.round, np.linalg.norm(local, axis=-1) - self.radii,
+                        _outside(local, self.halves[None]))
+
+    def nearest(self, pos, rot, lower, upper):
+        """Distance from each state to its nearest obstacle, given lower bounds (N, M) of
+        every pair and an upper bound (N,) of the nearest: pairs whose lower bound exceeds
+        it cannot be the nearest and are skipped."""
+        n, m = np.nonzero(lower <= upper[:, None])
+        out = np.full(lower.shape, np.inf)
+        out[n, m] = self.pairs(pos[n], rot[n], m)
+        return out.min(axis=1, initial=np.inf)
 
     def distances(self, pos, rot):
         """(N, M) distances from the robot at ``pos`` (N, dim) with FCL rotations ``rot``
-        (N, 3, 3) to the obstacles, in the scene's order."""
-        parts = []
-        if len(self.radii):
-            parts.append(self._to_round(pos, rot))
-        if len(self.box_halves):
-            parts.append(self._to_boxes(pos, rot))
-        return self._in_order(parts, len(pos))
+        (N, 3, 3) to every obstacle."""
+        n, m = np.indices((len(pos), len(self.round))).reshape(2, -1)
+        return self.pairs(pos[n], rot[n], m).reshape(len(pos), len(self.round))
 
-    def centre_distances(self, pos):
-        """(N, M) distances from points (the robot's centre) to the obstacles."""
-        parts = []
-        if len(self.radii):
-            parts.append(np.linalg.norm(pos[:, None] - self.centers[None], axis=-1) - self.radii)
-        if len(self.box_halves):
-            local = np.einsum("nmj,mji->nmi", pos[:, None] - self.box_centers[None],
-                              self.box_rotations)
-            parts.append(_outside(local, self.box_halves[None]))
-        return self._in_order(parts, len(pos))
+    def pairs(self, pos, rot, m):
+        """Distances of the robot at ``pos``, ``rot`` (P rows) to obstacles ``m`` (P,)."""
+        out = np.empty(len(m))
+        round_ = self.round[m]
+        if np.any(round_):
+            out[round_] = self._to_round(pos[round_], rot[round_], m[round_])
+        if not np.all(round_):
+            box = ~round_
+            out[box] = self._to_box(pos[box], rot[box], m[box])
+        return out
 
-    def _in_order(self, parts, n):
-        out = np.concatenate(parts, axis=1) if parts else np.zeros((n, 0))
-        result = np.empty_like(out)
-        result[:, self.order] = out
-        return result
+    def _to_round(self, pos, rot, m):
+        if self.planar_box:  # the circle's centre in the robot's frame
+            local = np.einsum("pj,pji->pi", self.centers[m] - pos, rot[:, :2, :2])
+            return _outside(local, self.robot.size / 2) - self.radii[m]
+        return np.linalg.norm(pos - self.centers[m], axis=-1) - self.radii[m] - \
+            self.robot_radius
 
-    def _to_round(self, pos, rot):
-        if self.dim == 2 and self.robot.type == "box":  # circle centres in the robot's frame
-            local = np.einsum("nmj,nji->nmi", self.centers[None] - pos[:, None], rot[:, :2, :2])
-            return _outside(local, self.robot.size / 2) - self.radii
-        gap = np.linalg.norm(pos[:, None] - self.centers[None], axis=-1)
-        return gap - self.radii - self.robot_radius
-
-    def _to_boxes(self, pos, rot):
-        local = np.einsum("nmj,mji->nmi", pos[:, None] - self.box_centers[None],
-                          self.box_rotations)  # robot centres in the boxes' frames
-        if not (self.dim == 2 and self.robot.type == "box"):
-            return _outside(local, self.box_halves[None]) - self.robot_radius
+    def _to_box(self, pos, rot, m):
+        box_axes = self.rotations[m]  # columns: the box's axes
+        half = self.halves[m]
+        if not self.planar_box:  # a point or sphere: its centre in the box's frame
+            local = np.einsum("pj,pji->pi", pos - self.centers[m], box_axes)
+            return _outside(local, half) - self.robot_radius
         robot_half = self.robot.size / 2
-        robot_axes = rot[:, :2, :2]  # columns: the robot's axes
-        box_axes = self.box_rotations
-        offset = self.box_centers[None] - pos[:, None]  # (N, M, 2)
-        separated = np.zeros(offset.shape[:2], dtype=bool)
-        for axes in (robot_axes[:, None], box_axes[None]):  # (., ., 2, 2)
-            for k in range(2):
-                axis = axes[..., :, k]
-                reach_robot = (robot_half[0] * np.abs(np.einsum("...i,...i", axis,
-                                                                robot_axes[:, None, :, 0]))
-                               + robot_half[1] * np.abs(np.einsum("...i,...i", axis,
-                                                                  robot_axes[:, None, :, 1])))
-                reach_box = (self.box_halves[None, :, 0] * np.abs(np.einsum(
-                    "...i,...i", axis, box_axes[None, :, :, 0]))
-                    + self.box_halves[None, :, 1] * np.abs(np.einsum(
-                        "...i,...i", axis, box_axes[None, :, :, 1])))
-                separated |= np.abs(np.einsum("...i,...i", offset, axis)) > reach_robot + \
-                    reach_box
-        corners = _CORNERS * robot_half  # (4, 2) in the robot's frame
-        robot_corners = pos[:, None] + np.einsum("ij,nkj->nik", corners, robot_axes)  # (N, 4, 2)
-        in_box = np.einsum("nimj,mjk->nimk",
-                           robot_corners[:, :, None] - self.box_centers[None, None],
-                           box_axes)
-        first = _outside(in_box, self.box_halves[None, None]).min(axis=1)
-        box_corners = self.box_centers[:, None] + np.einsum(
-            "mij,mkj->mik", _CORNERS[None] * self.box_halves[:, None], box_axes)  # (M, 4, 2)
-        in_robot = np.einsum("nmij,njk->nmik", box_corners[None] - pos[:, None, None],
-                             robot_axes)
-        second = _outside(in_robot, robot_half).min(axis=2)
+        robot_axes = rot[:, :2, :2]
+        offset = self.centers[m] - pos
+        separated = np.zeros(len(m), dtype=bool)
+        for axis in (robot_axes[..., 0], robot_axes[..., 1], box_axes[..., 0],
+                     box_axes[..., 1]):  # separating axes of two rectangles
+            reach = (robot_half[0] * np.abs(_dot(axis, robot_axes[..., 0]))
+                     + robot_half[1] * np.abs(_dot(axis, robot_axes[..., 1]))
+                     + half[:, 0] * np.abs(_dot(axis, box_axes[..., 0]))
+                     + half[:, 1] * np.abs(_dot(axis, box_axes[..., 1])))
+            separated |= np.abs(_dot(offset, axis)) > reach
+        # disjoint convex polygons are nearest at a corner of one of them
+        robot_corners = pos[:, None] + np.einsum("kj,pij->pki", _CORNERS * robot_half,
+                                                 robot_axes)
+        first = _outside(np.einsum("pkj,pji->pki", robot_corners - self.centers[m][:, None],
+                                   box_axes), half[:, None]).min(axis=1)
+        box_corners = self.centers[m][:, None] + np.einsum("pkj,pij->pki",
+                                                           _CORNERS * half[:, None], box_axes)
+        second = _outside(np.einsum("pkj,pji->pki", box_corners - pos[:, None], robot_axes),
+                          robot_half).min(axis=1)
         return np.where(separated, np.minimum(first, second), -1.0)
+
+
+def _dot(a, b):
+    return a[..., 0] * b[..., 0] + a[..., 1] * b[..., 1]
 
 
 def _outside(local, half):
