@@ -471,3 +471,26 @@ def test_stretched_caches_match_a_fresh_trajectory(name, cached):
     np.testing.assert_allclose(out.stretch_twists, fresh.stretch_twists, atol=1e-12)
     again = out.stretched(np.array([], dtype=np.int64), np.array([]))  # nothing stretched
     np.testing.assert_allclose(again.knots.matrix(), fresh.knots.matrix(), atol=1e-12)
+
+
+@pytest.mark.parametrize("derivative", [False, True])
+def test_compiled_needle_kernel_matches_numpy(derivative, monkeypatch):
+    """The compiled needle integration and the NumPy one agree to rounding."""
+    from ompl_spc.core import kernels
+
+    if kernels.compiled_needle() is None:
+        pytest.skip("numba is not available")
+    system = make_system("needle", curvature=0.8)
+    rng = np.random.default_rng(3)
+    base0, controls, durations = random_pieces(system, rng, 12)
+    substeps = system.substeps(base0, controls, durations)
+    stretch = rng.uniform(0.5, 2.0, 12)
+    compiled = system.prepare(base0, controls, durations, substeps).transforms(stretch,
+                                                                             derivative)
+    monkeypatch.setattr(kernels, "_compiled", False)  # the NumPy path
+    plain = system.prepare(base0, controls, durations, substeps).transforms(stretch,
+                                                                          derivative)
+    assert np.allclose(compiled[0].rotation, plain[0].rotation, atol=1e-13)
+    assert np.allclose(compiled[0].translation, plain[0].translation, atol=1e-13)
+    if derivative:
+        assert np.allclose(compiled[1], plain[1], atol=1e-10)

@@ -103,7 +103,28 @@ def _floats(fibre):
         x, y, theta = np.real(np.reshape(fibre.params, 3)).tolist()
         return (x, y), theta
     return (tuple(np.real(np.reshape(fibre.translation, 3)).tolist()),
-            tuple(np.reshape(fibre.quaternion(), 4).tolist()))
+            _quaternion(np.real(np.reshape(fibre.rotation, (3, 3))).tolist()))
+
+
+def _quaternion(r):
+    """Unit quaternion (w, x, y, z) of a rotation matrix (nested lists), by Shepperd's
+    method: plain floats, since scipy's conversion costs more than the rest of a check."""
+    trace = r[0][0] + r[1][1] + r[2][2]
+    if trace > 0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        return (0.25 * s, (r[2][1] - r[1][2]) / s, (r[0][2] - r[2][0]) / s,
+                (r[1][0] - r[0][1]) / s)
+    if r[0][0] > r[1][1] and r[0][0] > r[2][2]:
+        s = 2.0 * math.sqrt(1.0 + r[0][0] - r[1][1] - r[2][2])
+        return ((r[2][1] - r[1][2]) / s, 0.25 * s, (r[0][1] + r[1][0]) / s,
+                (r[0][2] + r[2][0]) / s)
+    if r[1][1] > r[2][2]:
+        s = 2.0 * math.sqrt(1.0 + r[1][1] - r[0][0] - r[2][2])
+        return ((r[0][2] - r[2][0]) / s, (r[0][1] + r[1][0]) / s, 0.25 * s,
+                (r[1][2] + r[2][1]) / s)
+    s = 2.0 * math.sqrt(1.0 + r[2][2] - r[0][0] - r[1][1])
+    return ((r[1][0] - r[0][1]) / s, (r[0][2] + r[2][0]) / s, (r[1][2] + r[2][1]) / s,
+            0.25 * s)
 
 
 def _quaternion_angle(q, p):

@@ -16,8 +16,11 @@ the end of each piece.
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 
+from . import kernels
 from .lie import SE2, SE3
 
 GAUSS_NODES = 8
@@ -92,31 +95,41 @@ class PlanarPieces(_Prepared):
     """Car (theta' = omega v) or segway (theta' = omega) pieces ready for any stretch.
 
     x(c) = c * int_0^d cos(c Theta) v dtau, y likewise with sin, theta(c) = c Theta(d),
-    by composite Gauss-Legendre quadrature; Theta and v*weight at the nodes are cached.
+    by composite Gauss-Legendre quadrature; Theta and v * weight at the nodes are tables
+    made on first use.
     """
 
     def __init__(self, base0, controls, durations, substeps, turn_with_speed):
         base0, controls, durations, substeps = _arrays(base0, controls, durations, substeps)
         super().__init__(substeps)
+        self.base0, self.controls, self.durations = base0, controls, durations
+        self.turn_with_speed = turn_with_speed
+
+    @cached_property
+    def _tables(self):
+        """(heading at the nodes, v * weight at the nodes, total heading) at c = 1."""
         owner = self.owner
         index = np.arange(owner.shape[0]) - self.offsets[:-1][owner]
-        h = (durations / substeps)[owner]
+        h = (self.durations / self.substeps)[owner]
         tau = h[:, None] * (index[:, None] + GL_NODES)
-        v0, w0 = base0[owner, 0:1], base0[owner, 1:2]
-        a, rho = controls[owner, 0:1], controls[owner, 1:2]
-        self.heading = planar_heading(v0, w0, a, rho, tau, turn_with_speed)
-        self.weight = (v0 + a * tau) * (h[:, None] * GL_WEIGHTS)
-        self.total = planar_heading(base0[:, 0], base0[:, 1], controls[:, 0], controls[:, 1],
-                                    durations, turn_with_speed)
+        v0, w0 = self.base0[owner, 0:1], self.base0[owner, 1:2]
+        a, rho = self.controls[owner, 0:1], self.controls[owner, 1:2]
+        heading = planar_heading(v0, w0, a, rho, tau, self.turn_with_speed)
+        weight = (v0 + a * tau) * (h[:, None] * GL_WEIGHTS)
+        total = planar_heading(self.base0[:, 0], self.base0[:, 1], self.controls[:, 0],
+                               self.controls[:, 1], self.durations, self.turn_with_speed)
+        return heading, weight, total
 
     def take(self, indices) -> PlanarPieces:
         """The prepared pieces ``indices`` only."""
         indices = np.asarray(indices, dtype=np.int64)
-        rows = self._take_rows(indices)
-        new = object.__new__(PlanarPieces)
-        _Prepared.__init__(new, self.substeps[indices])
-        new.heading, new.weight = self.heading[rows], self.weight[rows]
-        new.total = self.total[indices]
+        new = PlanarPieces(self.base0[indices], self.controls[indices],
+                           self.durations[indices], self.substeps[indices],
+                           self.turn_with_speed)
+        if "_tables" in self.__dict__:
+            heading, weight, total = self._tables
+            rows = self._take_rows(indices)
+            new.__dict__["_tables"] = heading[rows], weight[rows], total[indices]
         return new
 
     def phasors(self, indices):
@@ -128,30 +141,32 @@ class PlanarPieces(_Prepared):
         e = exp(c[owner] * phase), piece j ends at translation c_j * (sum of weight * e over
         its nodes) and rotation e[-k + j], so one exp serves both.
         """
+        heading, weight, total = self._tables
         indices = np.asarray(indices, dtype=np.int64)
         rows = self._take_rows(indices)
         nodes = GAUSS_NODES * self.substeps[indices]
         pieces = np.arange(len(indices))
         owner = np.concatenate([np.repeat(pieces, nodes), pieces])
-        phase = 1j * np.concatenate([self.heading[rows].ravel(), self.total[indices]])
-        weight = np.concatenate([self.weight[rows].ravel(), np.zeros(len(indices), complex)])
-        return owner, nodes.cumsum() - nodes, phase, weight
+        phase = 1j * np.concatenate([heading[rows].ravel(), total[indices]])
+        weights = np.concatenate([weight[rows].ravel(), np.zeros(len(indices), complex)])
+        return owner, nodes.cumsum() - nodes, phase, weights
 
     def transforms(self, stretch=None, derivative=False):
         """(SE2 batch of end transforms, body twists d/dc or None)."""
         c = self._stretch(stretch)
-        phi = c[self.owner, None] * self.heading
+        heading, weight, total = self._tables
+        phi = c[self.owner, None] * heading
         cos, sin = np.cos(phi), np.sin(phi)
-        ix = self._sum((cos * self.weight).sum(1))
-        iy = self._sum((sin * self.weight).sum(1))
-        theta = c * self.total
+        ix = self._sum((cos * weight).sum(1))
+        iy = self._sum((sin * weight).sum(1))
+        theta = c * total
         pieces = SE2(np.stack([c * ix, c * iy, theta], -1))
         if not derivative:
             return pieces, None
-        dx = ix - self._sum((phi * sin * self.weight).sum(1))
-        dy = iy + self._sum((phi * cos * self.weight).sum(1))
+        dx = ix - self._sum((phi * sin * weight).sum(1))
+        dy = iy + self._sum((phi * cos * weight).sum(1))
         ct, st = np.cos(theta), np.sin(theta)
-        return pieces, np.stack([ct * dx + st * dy, -st * dx + ct * dy, self.total], -1)
+        return pieces, np.stack([ct * dx + st * dy, -st * dx + ct * dy, total], -1)
 
 
 def needle_twist(v, omega, curvature):
@@ -199,50 +214,64 @@ class NeedlePieces(_Prepared):
     exact.  Per sub-step of length h, with A = c xi, alpha1 = h A(mid), alpha2 = h^2 A':
     C1 = [alpha1, alpha2], C2 = -[alpha1, C1] / 60, Omega = alpha1 + [-20 alpha1 + C1,
     alpha2 + C2] / 240 (brackets for right multiplication).  Omega is a polynomial in c of
-    degree 5 whose coefficients are cached.  d/dc is taken by a complex step (exact to
-    rounding, no cancellation).
+    degree 5; the NumPy path caches its coefficients, the compiled kernel
+    (``kernels.needle``) works them out as it goes.  d/dc is taken by a complex step (exact
+    to rounding, no cancellation).
     """
 
     def __init__(self, base0, controls, durations, substeps, curvature):
         base0, controls, durations, substeps = _arrays(base0, controls, durations, substeps)
         super().__init__(substeps)
+        self.base0, self.controls, self.durations = base0, controls, durations
+        self.curvature = curvature
+
+    @cached_property
+    def coefficients(self):
+        """B1 ... B5 of Omega(c) per sub-step, padded to (5, pieces, max sub-steps, 6)
+        (zero twists are identity sub-steps)."""
         owner = self.owner
         index = np.arange(owner.shape[0]) - self.offsets[:-1][owner]
-        h = (durations / substeps)[owner][:, None]
+        base0, controls = self.base0, self.controls
+        h = (self.durations / self.substeps)[owner][:, None]
         tau = h[:, 0] * (index + 0.5)
         mid = needle_twist(base0[owner, 0] + controls[owner, 0] * tau,
-                           base0[owner, 1] + controls[owner, 1] * tau, curvature)
+                           base0[owner, 1] + controls[owner, 1] * tau, self.curvature)
         a1 = h * mid
-        a2 = h * h * needle_twist(controls[owner, 0], controls[owner, 1], curvature)
+        a2 = h * h * needle_twist(controls[owner, 0], controls[owner, 1], self.curvature)
         c1 = _bracket_right(a1, a2)
         # the brackets that need c1, then those that need c2, two at a time (fewer calls)
         c2, b3 = _bracket_right(np.stack([a1, c1]), np.stack([c1, a2]))
         c2 = c2 / -60.0
         b4, b5 = _bracket_right(np.stack([a1, c1]), np.stack([c2, c2]))
-        # Omega(c) = c B1 + c^2 B2 + c^3 B3 + c^4 B4 + c^5 B5
-        coefficients = np.stack([a1, c1 / -12.0, b3 / 240.0, b4 / -12.0, b5 / 240.0])
-        # padded to (5, pieces, max sub-steps, 6); zero twists are identity sub-steps
-        self.coefficients = np.zeros((5, self.count, int(substeps.max(initial=1)), 6))
-        self.coefficients[:, owner, index] = coefficients
+        out = np.zeros((5, self.count, int(self.substeps.max(initial=1)), 6))
+        out[:, owner, index] = np.stack([a1, c1 / -12.0, b3 / 240.0, b4 / -12.0, b5 / 240.0])
+        return out
 
     def take(self, indices) -> NeedlePieces:
         """The prepared pieces ``indices`` only."""
         indices = np.asarray(indices, dtype=np.int64)
-        new = object.__new__(NeedlePieces)
-        _Prepared.__init__(new, self.substeps[indices])
-        new.coefficients = self.coefficients[:, indices, :int(new.substeps.max(initial=1))]
+        new = NeedlePieces(self.base0[indices], self.controls[indices],
+                           self.durations[indices], self.substeps[indices], self.curvature)
+        if "coefficients" in self.__dict__:
+            new.__dict__["coefficients"] = self.coefficients[
+                :, indices, :int(new.substeps.max(initial=1))]
         return new
 
     def transforms(self, stretch=None, derivative=False):
         """(SE3 batch of end transforms, body twists d/dc or None)."""
-        c = self._stretch(stretch)
+        c = np.ascontiguousarray(self._stretch(stretch))
         if derivative:
             c = c + 1j * COMPLEX_STEP
-        cs = c[:, None, None]
-        b = self.coefficients
-        omega = cs * (b[0] + cs * (b[1] + cs * (b[2] + cs * (b[3] + cs * b[4]))))
-        steps = SE3.exp(omega)
-        result = _product_along_steps(steps.rotation, steps.translation)
+        kernel = kernels.compiled_needle()
+        if kernel is not None:
+            result = SE3(*kernel(self.base0, self.controls, self.durations, self.substeps,
+                                 self.curvature, c))
+        else:
+            cs = c[:, None, None]
+            b = self.coefficients
+            omega = cs * (b[0] + cs * (b[1] + cs * (b[2] + cs * (b[3] + cs * b[4]))))
+            steps = SE3.exp(omega)
+            result = _product_along_steps(steps.rotation, steps.translation)
         if not derivative:
             return result, None
         value = SE3(result.rotation.real, result.translation.real)

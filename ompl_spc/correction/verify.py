@@ -58,7 +58,7 @@ def _problem(source: Trajectory, fresh: Trajectory, scene) -> str:
         return "controls leave the limits"
     if np.any(fresh.durations < 0):
         return "negative duration"
-    if max(source.group.distance(fresh.start_fibre, source.start_fibre)) > START_SLACK:
+    if np.max(np.abs(fresh.start_fibre.matrix() - source.start_fibre.matrix())) > START_SLACK:
         return "start state changed"
     if not same_base_curve(source, fresh):
         return "base-space path changed"
