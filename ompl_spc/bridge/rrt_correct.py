@@ -38,6 +38,8 @@ ORIENTATION_WEIGHT = 0.5  # metres per unit of chordal orientation distance
 EXTENSION_TRIES = 8  # library paths tried, nearest first, until one does not collide
 HEADING_WEIGHT = 1.0  # metres added to a node's distance to a sample behind it
 FAILURE_PENALTY = 0.5  # metres added to a node's distances per failed extension from it
+TRUNCATION_BACKOFF = 0.3  # s kept clear before the collision of a truncated extension
+MIN_TRUNCATED = 0.3  # s, shortest truncated extension worth a node
 
 
 @dataclass(frozen=True)
@@ -125,8 +127,8 @@ class RRTCorrect(ob.Planner):
     Statistics, kept after ``solve`` until ``clear``: ``nodes`` (each node's path from the
     root), ``parents``, ``iterations``, ``corrections`` (ExtendCorrect calls),
     ``exact_connections`` (corrections that reached their sample or the goal exactly),
-    ``goal_attempts`` and ``stage_times`` (seconds in extend, with its collision checks, and
-    in correct).
+    ``goal_attempts``, ``truncated_extensions`` and ``stage_times`` (seconds in extend,
+    with its collision checks, and in correct).
     """
 
     def __init__(self, si, goal_bias=0.2, goal_candidates=5, position_samples=True,
@@ -170,6 +172,7 @@ class RRTCorrect(ob.Planner):
         self.corrections = 0
         self.exact_connections = 0
         self.goal_attempts = 0
+        self.truncated_extensions = 0
         self.stage_times = {"extend": 0.0, "correct": 0.0}
         self._positions = self._orientations = self._headings = self._failures = None
 
@@ -286,12 +289,14 @@ class RRTCorrect(ob.Planner):
             fibre = SE3.from_quaternion(q / np.linalg.norm(q), position)
         return Goal(fibre, None, orientation=not self.position_samples)
 
-    def _extend(self, node, towards: Goal, end_goal):
+    def _extend(self, node, towards: Goal, end_goal) -> Extension | None:
         """The extended path from the root: the node's path, a transition piece from the
         node's base to the library's nearest initial base, then the library path that,
         moved to the node by the group action, ends nearest ``towards``, or the next
         nearest when it collides (``EXTENSION_TRIES`` in all); for the goal a last
-        transition piece to the goal's base.  None when every try collides."""
+        transition piece to the goal's base.  When every try collides, the nearest one up
+        to ``TRUNCATION_BACKOFF`` before its collision (``truncated``), if that leaves at
+        least ``MIN_TRUNCATED`` s; else None."""
         path = self.nodes[node]
         lib = self.library
         g = lib.nearest_start(path.final_base)
@@ -302,6 +307,7 @@ class RRTCorrect(ob.Planner):
         count = lib.controls.shape[1]
         ends = anchor.compose(lib.ends[g * count:(g + 1) * count])
         ranked = np.argsort(pose_distance(*pose_features(ends), towards))
+        nearest = None
         for choice in ranked[:EXTENSION_TRIES]:
             new = lead.then(Trajectory.create(self.system, anchor, lib.starts[g],
                                               lib.controls[g, choice], lib.durations[g, choice]))
@@ -312,22 +318,28 @@ class RRTCorrect(ob.Planner):
                                                  ctrl[None], dur[None]))
             new = Trajectory.create(self.system, path.final_fibre, path.final_base,
                                     new.controls, new.durations)
+            nearest = new if nearest is None else nearest
             if self.scene is None or self.scene.trajectory_valid(new):
-                extended = path.then(new)
-                return Trajectory.create(self.system, extended.start_fibre,
-                                         extended.start_base, extended.controls,
-                                         extended.durations)
+                return Extension(_joined(path, new), False)
+        hit = self.scene.first_collision(nearest)  # all collide: keep the nearest's free start
+        keep = hit - min(TRUNCATION_BACKOFF, 0.5 * hit)
+        if keep >= MIN_TRUNCATED:
+            return Extension(_joined(path, nearest.prefix(keep)), True)
         return None
 
     def _extend_correct(self, node, towards: Goal, end_goal, tolerance, rng, stop=None):
         """Algorithm 5: extend, then SPC with obstacles towards ``towards`` (the extended path
         is the original plan).  Returns a collision-free path from the root, or None."""
         began = time.perf_counter()
-        extended = self._extend(node, towards, end_goal)
+        extension = self._extend(node, towards, end_goal)
         checked_at = time.perf_counter()
         self.stage_times["extend"] += checked_at - began
-        if extended is None:
+        if extension is None:
             return None
+        if extension.truncated:  # RRT's own extend: as far as it goes free, uncorrected
+            self.truncated_extensions += 1
+            return extension.path
+        extended = extension.path
         self.corrections += 1
         options = CorrectionOptions(  # samples need not be reached: no restarts, no search
             SolverOptions(progress=self.progress, last_resort=False,
@@ -342,6 +354,19 @@ class RRTCorrect(ob.Planner):
             self.exact_connections += 1
             return result.trajectory
         return result.closest if result.closest is not None else extended
+
+
+@dataclass(frozen=True)
+class Extension:
+    path: Trajectory  # from the root
+    truncated: bool  # cut short of a collision, not to be corrected
+
+
+def _joined(path, new):
+    """``path`` then ``new`` as one trajectory (sub-steps of a fresh integration)."""
+    joined = path.then(new)
+    return Trajectory.create(joined.system, joined.start_fibre, joined.start_base,
+                             joined.controls, joined.durations)
 
 
 def _direction_of_travel(fibre, base, still=0.05):

@@ -191,6 +191,17 @@ class Trajectory:
                        durations=np.bincount(group_id, self.durations),
                        substeps=np.bincount(group_id, self.substeps).astype(np.int64)), first
 
+    def prefix(self, duration: float) -> Trajectory:
+        """The first ``duration`` seconds (the piece running then cut there)."""
+        ends = np.cumsum(self.durations)
+        i = int(np.searchsorted(ends, duration, side="left"))
+        if i >= self.n_pieces:
+            return self
+        part = duration - (ends[i] - self.durations[i])
+        if part <= 1e-12:
+            return self.slice(0, i)
+        return self.split(i, part).slice(0, i + 1)
+
     def slice(self, start: int, stop: int) -> Trajectory:
         """Pieces ``start:stop`` as a trajectory starting at the state before ``start``."""
         return Trajectory(self.system, self.knots[start], self.base_knots[start],
