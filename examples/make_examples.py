@@ -56,6 +56,9 @@ def main():
     write("plan_car.json", generate.planning_problem(np.random.default_rng(2)))
     write("plan_needle.json", generate.needle_problem(np.random.default_rng(7)))
     write("plan_car_search.json", generate.planning_problem(np.random.default_rng(11), boxes=14))
+    for name, seed in (("segway", 7), ("car", 8), ("needle", 9)):
+        write(f"track_{name}.json", generate.tracking_problem(np.random.default_rng(seed),
+                                                             system=name))
     free = generate.planning_problem(np.random.default_rng(5), boxes=0)
     del free["scene"]
     write("plan_car_free.json", free)

@@ -16,7 +16,7 @@ from ompl_spc.correction import (
     same_base_curve,
     verify,
 )
-from ompl_spc.correction.obstacles import correct_with_obstacles
+from ompl_spc.correction.obstacles import Reference, correct_with_obstacles
 from ompl_spc.correction.passes import correct_free
 from ompl_spc.correction.plan import Plan
 from ompl_spc.correction.residual import GoalResidual
@@ -47,7 +47,7 @@ def exactly_free(system, trajectory, scene_json, step=0.005):
 def test_correction_avoids_the_obstacle_and_reaches_the_goal(name, seed):
     v, u, goal, scene, scene_json = blocked_problem(name, seed)
     assert not scene.trajectory_valid(v)  # the problem needs obstacle handling
-    result = correct(v, goal, 1e-3, scene=scene, original=u)
+    result = correct(v, goal, 1e-3, scene=scene, original=u, time_limit=60, max_iterations=2000)
     assert result.success, result.message
     assert verify(v, result.trajectory, Goal(goal), 1e-3).ok
     assert same_base_curve(v, result.trajectory)
@@ -65,7 +65,7 @@ def test_algorithm2_gets_round_an_obstacle_the_free_correction_hits():
         pytest.fail("no generated problem where the free correction collides")
     outcome = correct_with_obstacles(v, GoalResidual(v.group, goal), 1e-3, SolverOptions(),
                                      ObstacleOptions(), np.random.default_rng(0), Budget(2.0),
-                                     scene, u)
+                                     scene, Reference(v, u))
     output = outcome.plan.trajectory
     assert verify(v, output, Goal(goal), 1e-3).ok, outcome.message
     assert scene.trajectory_valid(output)

@@ -51,5 +51,13 @@ def test_docs_name_only_files_of_the_repository():
 def test_examples_for_every_command():
     examples = {p.name for p in ROOT.joinpath("examples").iterdir()}
     assert len([n for n in examples if n.endswith((".json", ".jsonl"))]) >= 4
-    for command in ("simulate", "correct", "plan"):
+    for command in ("simulate", "correct", "plan", "track"):
         assert any(n.startswith(command) for n in examples), command
+
+
+def test_tracking_example_runs():
+    proc = subprocess.run([sys.executable, "-c", PYTHON_BLOCKS[2]], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    error = float(proc.stdout.split("position error")[1])
+    assert error < 0.1 and "corrections 0" not in proc.stdout

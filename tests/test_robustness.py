@@ -199,3 +199,14 @@ def test_interrupted_benchmark_keeps_finished_runs(tmp_path):
     done = [json.loads(line) for line in (out / "runs.jsonl").read_text().splitlines()]
     assert 0 < len(done) < 12
     assert (out / "benchmark.db").exists() and "verified exact" in stdout
+
+
+def test_interrupted_track_writes_the_run_so_far(tmp_path):
+    out_file = tmp_path / "track.json"
+    code, _, err, waited = interrupt(["track", EXAMPLES / "track_needle.json", "-o", out_file],
+                                     tmp_path, after=3.0)
+    assert_clean_error(code, err, expected=130, mentions=["interrupted"])
+    assert waited < 1.5
+    result = json.loads(out_file.read_text())
+    assert 0 < result["duration_s"] < 9.9 and not result["reached"]
+    assert len(result["executed"]) >= 2

@@ -131,6 +131,22 @@ def _plan(record, args):
 MAX_ERROR_LINES = 2  # bad lines reported one by one; the rest in one summary line
 
 
+def _track(record, args):
+    from ..bridge.tracking import TrackingOptions, track
+    from .formats import load_problem, track_result_json
+
+    problem = load_problem(record)
+    options = TrackingOptions(period=args.period, replan_after=args.replan_after,
+                              open_loop=args.open_loop)
+    with INTERRUPT.flag_only():
+        try:
+            result = track(problem, seed=args.seed, options=options,
+                           disturbance=problem.disturbance, stop=INTERRUPT)
+        except RuntimeError as err:  # no plan given and RRT-Correct found none
+            return {"reached": False, "error": str(err)}, False
+    return track_result_json(result, problem.system, args.seed), result.reached
+
+
 def _run_records(args, handler, check=None):
     """Each record of the problem file through ``handler``; results written in order.
 
@@ -283,6 +299,15 @@ def build_parser() -> argparse.ArgumentParser:
     pln.add_argument("--seed", type=seed, default=None,
                      help="seeds OMPL's random numbers (with SEED + 1: OMPL refuses 0)")
 
+    trk = command("track", "closed-loop tracking under disturbances, SPC as feedback "
+                  "(paper section 7)", _track)
+    trk.add_argument("--seed", type=seed, default=0, help="seed of the disturbances")
+    trk.add_argument("--open-loop", action="store_true",
+                     help="execute the plan without corrections, for comparison")
+    trk.add_argument("--period", type=seconds, default=0.5, help="seconds between corrections")
+    trk.add_argument("--replan-after", type=count, default=3,
+                     help="failed corrections in a row before replanning with RRT-Correct")
+
     from .benchmark import DEFAULT_PLANNERS
     from .suites import names as suite_names
 
@@ -336,7 +361,7 @@ def main(argv=None) -> int:
         print(f"ompl-spc: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     INTERRUPT.install()
-    if args.command in ("plan", "demo"):
+    if args.command in ("plan", "demo", "track"):
         from ompl import util as ou
 
         ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines go to stdout

@@ -17,6 +17,7 @@ from ..core.errors import InputError
 from ..core.goal import Goal, GoalErrors
 from ..core.lie import SE2, SE3
 from ..core.scene import SHAPES, Scene, Shape
+from ..core.simulation import Disturbance
 from ..core.systems import LIMIT_NAMES, Needle, System, make_system
 from ..core.trajectory import Trajectory
 from .files import read_json_records
@@ -157,9 +158,14 @@ def parse_trajectory(obj, where: str = "trajectory") -> Trajectory:
             raise InputError(f"{at_controls}[{i}]", "must be a pair of finite numbers [a, rho]")
     for i, d in enumerate(durations):
         checks.finite(d, f"{at_durations}[{i}]", minimum=0)
-    trajectory = Trajectory.create(system, fibre, base,
-                                   np.array(controls, dtype=float).reshape(-1, 2),
-                                   np.array(durations, dtype=float))
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+        trajectory = Trajectory.create(system, fibre, base,
+                                       np.array(controls, dtype=float).reshape(-1, 2),
+                                       np.array(durations, dtype=float))
+        base_finite = np.all(np.isfinite(trajectory.base_knots))
+    if not base_finite:
+        i = int(np.argmin(np.all(np.isfinite(trajectory.base_knots[1:]), axis=1)))
+        raise InputError(f"{at_durations}[{i}]", "the base (v, omega) overflows on this piece")
     if trajectory.substeps.sum() > MAX_SUBSTEPS:
         i = int(np.argmax(trajectory.substeps))
         raise InputError(f"{at_durations}[{i}]",
@@ -387,10 +393,59 @@ def load_problem(source) -> Problem:
         plan = parse_trajectory(obj["plan"], "plan")
         if plan.system != system:
             raise InputError("plan.system", "must match the problem's system and params")
-    disturbance = obj.get("disturbance")
-    if disturbance is not None:
-        checks.require_object(disturbance, "disturbance")
+        check_limits(plan, "plan")
+        gap = float(np.linalg.norm(np.real(plan.start_fibre.translation)
+                                   - np.real(start[0].translation)))
+        if gap > tolerance or np.any(np.abs(plan.start_base - start[1]) > tolerance):
+            raise InputError("plan.start", f"must be the problem's start (within the "
+                             f"tolerance {tolerance}); it is {gap:.3g} m away")
+    disturbance = parse_disturbance(obj.get("disturbance", {}), system)
     return Problem(system, scene, start, goal, tolerance, plan, disturbance)
+
+
+PAIRS = ("control_noise", "control_bias", "pose_noise", "base_noise")
+
+
+def parse_disturbance(obj, system: System, where="disturbance") -> Disturbance:
+    """The tracking disturbance: any fields of ``Disturbance`` (std's >= 0, pairs as
+    [a, b]; ``step`` in (0, 1] s) over the system's defaults."""
+    checks.require_object(obj, where)
+    checks.reject_unknown(obj, Disturbance.FIELDS, where)
+    values = {}
+    for key in obj:
+        if key in PAIRS:
+            values[key] = tuple(checks.finite(v, f"{where}.{key}[{i}]", minimum=0)
+                                for i, v in enumerate(checks.vector(obj, key, 2, where)))
+        elif key == "step":
+            step = checks.number(obj, key, where, positive=True)
+            if step > 1:
+                raise InputError(f"{where}.step", f"must be at most 1 s, got {step!r}")
+            values[key] = step
+        else:
+            values[key] = checks.number(obj, key, where, minimum=0)
+    return Disturbance.default(system, **values)
+
+
+def disturbance_json(disturbance: Disturbance) -> dict:
+    return {k: list(v) if isinstance(v, tuple) else v
+            for k, v in ((k, getattr(disturbance, k)) for k in Disturbance.FIELDS)}
+
+
+def track_result_json(result, system: System, seed=None) -> dict:
+    """A ``TrackResult`` (docs/formats.md: tracking result)."""
+    fibre, base = result.final
+    return {"reached": result.reached, "open_loop": result.open_loop, "seed": seed,
+            "final_state": state_json(system, fibre, base),
+            "position_error": result.errors.position,
+            "orientation_error": result.errors.orientation,
+            "goal_errors": errors_json(result.errors),
+            "collision_free": result.collision_free,
+            "corrections": result.corrections, "cycles": len(result.cycles),
+            "replans": result.replans, "cycle_times_s": result.cycle_times,
+            "duration_s": result.executed[-1][0],
+            "misses": [[t, e] for t, e in result.misses],
+            "executed": [state_json(system, f, b) for _, f, b in result.executed],
+            "plan": trajectory_json(result.plan)}
 
 
 def _check_state(system, scene, fibre, base, where):

@@ -210,3 +210,51 @@ def obstacle_correction(name, rng, offset=0.3) -> dict:
     system = system_by_name(name, rng)
     v, u, goal, scene = obstacle_problem(system, rng, offset=offset)
     return correction_record(v, goal, scene=scene, original=u)
+
+
+def tracking_problem(rng, system="segway", pieces=20, duration=0.5, obstacles=(3, 6),
+                     gap=(0.4, 1.0)) -> dict:
+    """A tracking problem like the paper's Segway runs: a random plan of ``pieces`` pieces
+    from rest-speed 1 m/s, small obstacles (circles, boxes) ``gap`` m beside it but clear of
+    it, the plan's end as the goal (JSON for ``load_problem``)."""
+    from .formats import parse_scene, state_json, trajectory_json
+
+    robot = {"type": "box", "size": [0.4, 0.2]} if system != "needle" else {"type": "point"}
+    made = system_by_name(system, rng)
+    start = (made.group.identity() if system == "needle"
+             else SE2(np.array([0.0, 0.0, rng.uniform(-np.pi, np.pi)])), np.array([1.0, 0.0]))
+    if system == "needle":
+        q = rng.normal(size=4)
+        start = (SE3.from_quaternion(q / np.linalg.norm(q), np.zeros(3)), start[1])
+    plan = random_trajectory(made, rng, pieces=pieces, duration=(duration, duration),
+                             control_scale=0.5, start=start)
+    _, fibres, _, _ = plan.sample(0.05)
+    points = np.real(fibres.translation)
+    dim = points.shape[1]
+    bounds = {"low": (points.min(0) - 5).tolist(), "high": (points.max(0) + 5).tolist()}
+    shapes = []
+    for _ in range(200):
+        if len(shapes) >= rng.integers(*obstacles):
+            break
+        i = rng.integers(int(0.2 * len(points)), int(0.9 * len(points)))
+        side = rng.normal(size=dim)
+        side /= np.linalg.norm(side)
+        center = points[i] + side * rng.uniform(*gap)
+        if dim == 3:
+            shape = {"type": "sphere", "center": center.tolist(),
+                     "radius": float(rng.uniform(0.1, 0.3))}
+        elif rng.random() < 0.5:
+            shape = {"type": "circle", "center": center.tolist(),
+                     "radius": float(rng.uniform(0.1, 0.15))}
+        else:
+            shape = {"type": "box", "center": center.tolist(),
+                     "size": rng.uniform(0.2, 0.8, 2).tolist(),
+                     "yaw": float(rng.uniform(-np.pi, np.pi))}
+        scene = {"bounds": bounds, "robot": robot, "obstacles": shapes + [shape]}
+        if parse_scene(scene, made).trajectory_valid(plan):
+            shapes.append(shape)
+    goal = state_json(made, plan.final_fibre, plan.final_base)
+    return {"system": system, "params": trajectory_json(plan)["params"],
+            "scene": {"bounds": bounds, "robot": robot, "obstacles": shapes},
+            "start": state_json(made, *start), "goal": goal, "tolerance": 0.05,
+            "plan": trajectory_json(plan)}

@@ -31,9 +31,10 @@ UNUSABLE = {"sst": "oc.SST has no constructor in the ompl 2.0.1 Python bindings"
             "pdst": "oc.PDST has no constructor in the ompl 2.0.1 Python bindings"}
 
 
-def make_planner(name, si):
+def make_planner(name, si, **settings):
+    """Planner ``name`` on ``si``; ``settings`` are RRT-Correct's options."""
     check_planner_name(name)
-    return PLANNERS[name](si)
+    return PLANNERS[name](si, **settings)
 
 
 def check_planner_name(name, option="--planner"):
@@ -61,11 +62,12 @@ class PlanResult:
         return self.check is not None and self.check.exact
 
 
-def plan(problem: Problem, planner_name="rrt-correct", time_limit=10.0, stop=None):
+def plan(problem: Problem, planner_name="rrt-correct", time_limit=10.0, stop=None,
+         **settings):
     """Solve ``problem`` within ``time_limit`` s, or until ``stop()`` (a callable) is True;
-    returns (``PlanResult``, planner)."""
+    returns (``PlanResult``, planner).  ``settings``: the planner's options."""
     ss = problem.simple_setup()
-    planner = make_planner(planner_name, ss.getSpaceInformation())
+    planner = make_planner(planner_name, ss.getSpaceInformation(), **settings)
     ss.setPlanner(planner)
     ptc = ob.timedPlannerTerminationCondition(float(time_limit))
     if stop is not None:

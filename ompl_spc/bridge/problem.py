@@ -44,7 +44,7 @@ class Problem:
     """A parsed planning problem: ``start`` is (fibre element, base (v, omega)), ``goal`` a
     ``Goal`` (its base the goal's v and omega, or free for a point goal).
 
-    ``plan`` (a ``Trajectory``) and ``disturbance`` (an object) come from tracking problems.
+    ``plan`` (a ``Trajectory``) and ``disturbance`` (a ``Disturbance``) are for tracking.
     """
 
     system: System

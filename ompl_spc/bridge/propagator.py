@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from ..core.integration import GL_NODES, GL_WEIGHTS, NEEDLE_TURN_PER_STEP, PLANAR_TURN_PER_STEP
+from ..core.kernels import bracket_right
 from ..core.lie import SE2
 from .spaces import wrap
 
@@ -120,22 +121,13 @@ def _needle_propagator(curvature):
     return propagate
 
 
-def _bracket(xi, eta):
-    """se(3) bracket of 6-tuples (as ``SE3.bracket``)."""
-    v1x, v1y, v1z, w1x, w1y, w1z = xi
-    v2x, v2y, v2z, w2x, w2y, w2z = eta
-    return (w1y * v2z - w1z * v2y - w2y * v1z + w2z * v1y,
-            w1z * v2x - w1x * v2z - w2z * v1x + w2x * v1z,
-            w1x * v2y - w1y * v2x - w2x * v1y + w2y * v1x,
-            w1y * w2z - w1z * w2y, w1z * w2x - w1x * w2z, w1x * w2y - w1y * w2x)
-
-
 def _magnus(a1, a2):
     """Omega at c = 1 of ``NeedlePieces``: B1 + ... + B5 written out."""
-    c1 = _bracket(a2, a1)
-    c2 = tuple(-t / 60.0 for t in _bracket(c1, a1))
+    c1 = bracket_right(a1, a2)
+    c2 = tuple(-t / 60.0 for t in bracket_right(a1, c1))
     return [p - (q + t) / 12.0 + (r + s) / 240.0 for p, q, r, s, t in
-            zip(a1, c1, _bracket(a2, c1), _bracket(c2, c1), _bracket(c2, a1), strict=True)]
+            zip(a1, c1, bracket_right(c1, a2), bracket_right(c1, c2), bracket_right(a1, c2),
+                strict=True)]
 
 
 def _se3_exp(twist):

@@ -122,7 +122,9 @@ class RRTCorrect(ob.Planner):
     (0.3) the progress a correction must make to be repeated; ``goal_tolerance`` (None:
     the goal's threshold) in metres, radians and base units; ``correction_iterations``
     (150) Newton iterations one ExtendCorrect may spend, which keeps runs repeatable for an
-    ``ompl.util.RNG`` seed; ``correction_time`` (0.4 s) its wall-clock cap.
+    ``ompl.util.RNG`` seed; ``correction_time`` (0.4 s) its wall-clock cap; ``seed``
+    (None: drawn from ``ompl.util.RNG``) the planner's own random numbers, for a caller
+    that cannot seed OMPL's (which takes one seed per process).
 
     Statistics, kept after ``solve`` until ``clear``: ``nodes`` (each node's path from the
     root), ``parents``, ``iterations``, ``corrections`` (ExtendCorrect calls),
@@ -134,7 +136,7 @@ class RRTCorrect(ob.Planner):
     def __init__(self, si, goal_bias=0.2, goal_candidates=5, position_samples=True,
                  library_grid=5, library_paths=None, library_pieces=2, piece_duration=1.0,
                  alpha=0.5, progress=0.3, goal_tolerance=None, correction_iterations=150,
-                 correction_time=0.4, name="RRTCorrect"):
+                 correction_time=0.4, seed=None, name="RRTCorrect"):
         super().__init__(si, name)
         self.system = system_of(si)
         self.scene = si.scene
@@ -152,12 +154,13 @@ class RRTCorrect(ob.Planner):
         self.goal_tolerance = goal_tolerance
         self.correction_iterations = correction_iterations
         self.correction_time = correction_time
+        self.seed = seed
         self.library = None
         self.clear()
 
     OPTIONS = ("goal_bias", "goal_candidates", "position_samples", "library_grid",
                "library_paths", "library_pieces", "piece_duration", "alpha", "progress",
-               "goal_tolerance", "correction_iterations", "correction_time")
+               "goal_tolerance", "correction_iterations", "correction_time", "seed")
 
     def settings(self) -> dict:
         """The options by name (the wheel's ``params()`` is not usable from Python)."""
@@ -177,10 +180,10 @@ class RRTCorrect(ob.Planner):
         self._positions = self._orientations = self._headings = self._failures = None
 
     def setup(self):
-        """Builds the Extend library once (seeded from ``ompl.util.RNG``)."""
+        """Builds the Extend library once."""
         super().setup()
         if getattr(self, "library", None) is None:
-            rng = np.random.default_rng(ou.RNG().uniformInt(0, 2**31 - 1))
+            rng = self._generator(0)
             self.library = Library.build(self.system, rng, self.library_grid, self.library_paths,
                                          self.library_pieces, self.piece_duration)
 
@@ -194,7 +197,7 @@ class RRTCorrect(ob.Planner):
         start_fibre, start_base = state_to_fibre_base(system, start_state)
         target = _goal_of(system, goal, self.getSpaceInformation())
         tolerance = self.goal_tolerance if self.goal_tolerance is not None else goal.getThreshold()
-        rng = np.random.default_rng(ou.RNG().uniformInt(0, 2**31 - 1))
+        rng = self._generator(1)
         if getattr(self, "library", None) is None:
             self.setup()
         if not self.nodes:
@@ -226,6 +229,12 @@ class RRTCorrect(ob.Planner):
         pdef.addSolutionPath(path, not exact, 0.0 if exact else float(err), self.getName())
         return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION if exact
                                 else ob.PlannerStatus.APPROXIMATE_SOLUTION)
+
+    def _generator(self, stream):
+        """A numpy Generator from ``seed`` (one stream per use) or from OMPL's RNG."""
+        if self.seed is None:
+            return np.random.default_rng(ou.RNG().uniformInt(0, 2**31 - 1))
+        return np.random.default_rng([self.seed, stream])
 
     # --- the algorithm --------------------------------------------------------------------
     def _add(self, trajectory, parent):

@@ -1,9 +1,9 @@
-"""Base-space control: driving (v, omega) to a target with one constant-control piece.
+"""Base-space control: the base (v, omega) is directly actuated (v' = a, omega' = rho).
 
-The base is directly actuated (v' = a, omega' = rho), so the straight line in Z from the
-current base state to the target, run at the largest admissible rate, reaches it exactly
-in one piece and stays within the (box) base limits.  It is the base-space tracking
-controller of RRT-Correct's Extend and of the post-processor's base gap.
+``transition`` drives it to a target with one constant-control piece: the straight line
+in Z, run at the largest admissible rate, reaches it exactly and stays within the (box)
+base limits (RRT-Correct's Extend, the post-processor's base gap).  ``BaseTracker`` keeps
+it on a reference closed loop while a plan is executed (tracking).
 """
 
 from __future__ import annotations
@@ -27,3 +27,20 @@ def transition(limits: Limits, base_from, base_to, min_duration=1e-3, rate=1.0):
         need = np.where(gap > 0, gap / high, np.where(gap < 0, gap / low, 0.0))
     duration = np.maximum(np.max(need, axis=-1), min_duration)
     return gap / duration[..., None], duration
+
+
+class BaseTracker:
+    """A PI loop on the base (v, omega) around the reference's own (a, rho): the robot's
+    speed and turn-rate loop (the Segway's built-in controller of paper section 7).  Gains
+    ``(kp, ki)`` in 1/s and 1/s^2; the output is clipped to the control limits."""
+
+    def __init__(self, limits: Limits, gains=(2.0, 0.5)):
+        self.limits = limits
+        self.kp, self.ki = gains
+        self.integral = np.zeros(2)
+
+    def controls(self, reference_base, reference_controls, measured_base, dt):
+        error = np.asarray(reference_base, float) - np.asarray(measured_base, float)
+        self.integral += error * dt
+        out = np.asarray(reference_controls, float) + self.kp * error + self.ki * self.integral
+        return np.clip(out, *self.limits.control_bounds())

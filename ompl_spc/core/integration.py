@@ -81,6 +81,16 @@ def planar_heading(v0, w0, a, rho, tau, turn_with_speed):
     return tau * (w0 + tau * (rho / 2.0))
 
 
+_MAX_STEPS = 2.0 ** 40  # per piece: beyond anything integrable
+
+
+def _step_count(turns):
+    """At least one sub-step; overflowing counts saturate (and are refused by callers
+    that bound the total) rather than wrap round."""
+    turns = np.nan_to_num(np.ceil(turns), nan=_MAX_STEPS, posinf=_MAX_STEPS)
+    return np.clip(turns, 1, _MAX_STEPS).astype(np.int64)
+
+
 def planar_substeps(base0, controls, durations, turn_with_speed):
     """Sub-step count from the heading rate at c = 1, bounded at the piece's end points."""
     v0, w0 = base0[..., 0], base0[..., 1]
@@ -88,7 +98,7 @@ def planar_substeps(base0, controls, durations, turn_with_speed):
     w1 = w0 + controls[..., 1] * durations
     wmax = np.maximum(np.abs(w0), np.abs(w1))
     rate = wmax * np.maximum(np.abs(v0), np.abs(v1)) if turn_with_speed else wmax
-    return np.maximum(1, np.ceil(rate * durations / PLANAR_TURN_PER_STEP)).astype(np.int64)
+    return _step_count(rate * durations / PLANAR_TURN_PER_STEP)
 
 
 class PlanarPieces(_Prepared):
@@ -184,7 +194,7 @@ def needle_substeps(base0, controls, durations, curvature):
     # speed, and how fast the twist itself turns (sqrt of its rate of change, in 1/s)
     rate = rate + np.maximum(np.abs(v0), np.abs(v1))
     rate = rate + np.sqrt(np.abs(controls[..., 1]) + curvature * np.abs(controls[..., 0]))
-    return np.maximum(1, np.ceil(rate * durations / NEEDLE_TURN_PER_STEP)).astype(np.int64)
+    return _step_count(rate * durations / NEEDLE_TURN_PER_STEP)
 
 
 def _product_along_steps(rot, trans):
@@ -259,7 +269,7 @@ class NeedlePieces(_Prepared):
 
     def transforms(self, stretch=None, derivative=False):
         """(SE3 batch of end transforms, body twists d/dc or None)."""
-        c = np.ascontiguousarray(self._stretch(stretch))
+        c = np.array(self._stretch(stretch))  # a writable copy: one compiled signature
         if derivative:
             c = c + 1j * COMPLEX_STEP
         kernel = kernels.compiled_needle()

@@ -6,7 +6,8 @@ not the arithmetic, sets the cost.  This loop does the same in compiled code, 5-
 faster on a correction's pieces and about 2x on a whole correction (``benchmarks/
 integration.py``, ``benchmarks/correct.py``).  The planar pieces stay in NumPy: compiled,
 a car correction was measured no faster.  numba is imported, and the kernel compiled
-(then cached beside this file), on the first needle integration; without numba, or with
+(then cached beside this file), on the first needle integration, or before a needle
+correction's budget starts; without numba, or with
 ``OMPL_SPC_NUMBA=0``, the NumPy path runs, with the same results to rounding.
 """
 
@@ -31,19 +32,33 @@ def compiled_needle():
                 return None
             compile_ = njit(cache=True, nogil=True)
             # the kernel calls its helpers by their global names: compile those first
-            globals().update(_bracket_right=compile_(_bracket_right), _omega=compile_(_omega))
+            globals().update(_bracket_right=compile_(bracket_right), _omega=compile_(_omega))
             _compiled = compile_(needle)
+            _warm_up(_compiled)
     return _compiled or None
 
 
-def _bracket_right(x, y):
-    """se(3) bracket [y, x] (right-multiplication Magnus series) of 6-tuples (v, w)."""
+def _warm_up(kernel):
+    """Compile (or load from the cache) both signatures now, so that the first
+    correction's time budget is not spent compiling."""
+    base0 = np.zeros((1, 2))
+    controls = np.ones((1, 2))
+    for stretch in (np.ones(1), np.ones(1, dtype=complex)):
+        kernel(base0, controls, np.ones(1), np.ones(1, dtype=np.int64), 1.0, stretch)
+
+
+def bracket_right(x, y):
+    """se(3) bracket [y, x] (right-multiplication Magnus series) of 6-tuples (v, w), in
+    plain float arithmetic (the propagator's too)."""
     v1x, v1y, v1z, w1x, w1y, w1z = y
     v2x, v2y, v2z, w2x, w2y, w2z = x
     return (w1y * v2z - w1z * v2y - w2y * v1z + w2z * v1y,
             w1z * v2x - w1x * v2z - w2z * v1x + w2x * v1z,
             w1x * v2y - w1y * v2x - w2x * v1y + w2y * v1x,
             w1y * w2z - w1z * w2y, w1z * w2x - w1x * w2z, w1x * w2y - w1y * w2x)
+
+
+_bracket_right = bracket_right  # the needle kernel's; its compiled twin once compiled
 
 
 def _omega(c, b1, c1, b3, b4, b5):

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 _POINT_RADIUS = 1e-9
 _CORNERS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 _BROADPHASE_FROM = 5  # obstacles; below this, fcl.collide against the nearby ones
-_POINT_ADVANCE = 0.02  # m a point robot moves between samples in first_collision
+_POINT_ADVANCE = 0.02  # m a point (or smaller) robot moves between samples in first_collision
 _CONTACT_TOL = 1e-4  # s, precision of first_collision's contact time
 _GRAZE_TOL = 1e-6  # s, shortest interval first_collision bisects between valid states
 _SPLIT = 8  # parts an open interval is cut into per level of first_collision's search
@@ -73,8 +73,8 @@ class Scene:
         self._objects = [fcl.CollisionObject(_geometry(o, self.dim), _transform(o, self.dim))
                          for o in self.obstacles]
         # distance the robot moves per sample in first_collision: its smallest half-size
-        self._advance = (_POINT_ADVANCE if robot.type == "point" else robot.radius
-                         if robot.type == "sphere" else float(np.min(robot.size)) / 2)
+        self._advance = max(_POINT_ADVANCE, 0.0 if robot.type == "point" else robot.radius
+                            if robot.type == "sphere" else float(np.min(robot.size)) / 2)
         self._geometry = _ClosedForm(self.dim, robot, self.obstacles)
         self._collision_request = fcl.CollisionRequest()
         self._distance_request = fcl.DistanceRequest()
@@ -83,6 +83,19 @@ class Scene:
             self._manager = fcl.DynamicAABBTreeCollisionManager()
             self._manager.registerObjects(self._objects)
             self._manager.setup()
+
+    def with_margin(self, margin: float) -> Scene:
+        """This scene with the robot grown by ``margin`` on every side (a point robot
+        becomes a square or a sphere of half-size ``margin``): paths valid here keep
+        ``margin`` from every obstacle."""
+        robot = self.robot
+        if robot.type == "box":
+            grown = Shape("box", size=robot.size + 2 * margin)
+        elif self.dim == 3:
+            grown = Shape("sphere", radius=(robot.radius or 0.0) + margin)
+        else:
+            grown = Shape("box", size=np.full(2, 2 * margin))
+        return Scene(self.bounds_low, self.bounds_high, grown, self.obstacles)
 
     # --- states --------------------------------------------------------------------------
     def valid(self, fibre) -> np.ndarray:

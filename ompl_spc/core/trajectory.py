@@ -202,6 +202,21 @@ class Trajectory:
             return self.slice(0, i)
         return self.split(i, part).slice(0, i + 1)
 
+    def suffix(self, duration: float) -> Trajectory:
+        """From ``duration`` seconds on (the piece running then cut there), starting at the
+        state this trajectory has then."""
+        ends = np.cumsum(self.durations)
+        i = int(np.searchsorted(ends, duration, side="right"))
+        if i >= self.n_pieces:
+            fibre, base = self.final_fibre, self.final_base
+            return Trajectory(self.system, fibre, base, np.zeros((0, 2)), np.zeros(0),
+                              np.zeros(0, np.int64))
+        done = duration - (ends[i] - self.durations[i])
+        cut = self.split(i, done) if 1e-12 < done < self.durations[i] - 1e-12 else None
+        if cut is None:
+            return self.slice(i + (done >= self.durations[i] - 1e-12), self.n_pieces)
+        return cut.slice(i + 1, cut.n_pieces)
+
     def slice(self, start: int, stop: int) -> Trajectory:
         """Pieces ``start:stop`` as a trajectory starting at the state before ``start``."""
         return Trajectory(self.system, self.knots[start], self.base_knots[start],

@@ -12,11 +12,12 @@ import time
 
 import numpy as np
 
-from ..core import checks
+from ..core import checks, kernels
 from ..core.goal import Goal
+from ..core.systems import Needle
 from ..core.trajectory import Trajectory
 from .budget import Budget
-from .obstacles import correct_with_obstacles
+from .obstacles import Reference, correct_with_obstacles
 from .options import CorrectionOptions
 from .passes import correct_free
 from .plan import Plan
@@ -29,17 +30,21 @@ from .verify import Verification, verify
 def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None,
             original: Trajectory | None = None, options: CorrectionOptions | None = None,
             time_limit: float = 2.0, max_iterations: int | None = None,
-            stop=None) -> CorrectionResult:
+            stop=None, original_times=None) -> CorrectionResult:
     """Correct ``trajectory`` so that its end reaches ``goal`` by stretching its segments.
 
     ``goal`` is a ``Goal`` (a point goal leaves the orientation free) or a fibre element
     (a full pose).  With a ``scene`` obstacles are avoided, with ``original`` (default:
-    ``trajectory``) as the reference path of Algorithm 2.  The work budget is
+    ``trajectory``) as the reference path of Algorithm 2; ``original_times`` (the
+    original's time at each knot of ``trajectory``) says where the two correspond when it
+    is known (tracking), else they are matched piece by piece or by arc length.  The work budget is
     ``max_iterations`` solver iterations (None: unbounded; counted work makes a run
     repeatable) and ``time_limit`` seconds; ``stop`` (a callable, e.g. an OMPL termination
     condition) ends it early when it returns True.  Never raises for a path that cannot be
     corrected: the result says why, and only a verified output is a success.
     """
+    if isinstance(trajectory.system, Needle):
+        kernels.compiled_needle()  # compiled once per process, outside the time budget
     began = time.perf_counter()
     goal = goal if isinstance(goal, Goal) else Goal(goal)
     options = options or CorrectionOptions()
@@ -54,10 +59,11 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
 
     def finish(stage, outcome: StageOutcome, check: Verification | None, closest=None):
         if check is not None and check.ok:
-            output = outcome.plan.trajectory
-            return CorrectionResult(True, Status.REACHED, outcome.message, output, check.errors,
-                                    outcome.passes, budget.used, time.perf_counter() - began,
-                                    stage, outcome.plan.stretched_pieces(trajectory))
+            plan = outcome.plan
+            return CorrectionResult(True, Status.REACHED, outcome.message, plan.trajectory,
+                                    check.errors, outcome.passes, budget.used,
+                                    time.perf_counter() - began, stage,
+                                    plan.stretched_pieces(trajectory), sources=_sources(plan))
         status = outcome.status
         message = outcome.message
         if check is not None:
@@ -69,35 +75,42 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
                              trajectory.final_base if goal.fixes_base else None)
         return CorrectionResult(False, status, message, trajectory, errors, outcome.passes,
                                 budget.used, time.perf_counter() - began, stage,
-                                closest=closest)
+                                closest=None if closest is None else closest.trajectory,
+                                sources=None if closest is None else _sources(closest))
 
     if scene is not None and not bool(np.all(scene.valid(trajectory.start_fibre))):
         return finish("free", StageOutcome(Plan.of(trajectory), 0, Status.START_IN_COLLISION,
                                            "the start state is in collision"), None)
-    checked = []  # (trajectory, verification) of every stage's output, for ``closest``
+    checked = []  # (plan, verification) of every stage's output, for ``closest``
 
-    def check(trajectory_out) -> Verification:
-        verification = verify(trajectory, trajectory_out, goal, tolerance, scene)
-        checked.append((trajectory_out, verification))
+    def check(plan) -> Verification:
+        verification = verify(trajectory, plan.trajectory, goal, tolerance, scene)
+        checked.append((plan, verification))
         return verification
 
     outcome = correct_free(Plan.of(trajectory), residual, tolerance, solver, rng, budget,
                            trajectory)
-    stage, verification = "free", check(outcome.plan.trajectory)
+    stage, verification = "free", check(outcome.plan)
     if scene is not None and not verification.ok:
         stage = "obstacles"
+        reference = Reference(trajectory, trajectory if original is None else original,
+                              original_times)
         outcome = correct_with_obstacles(trajectory, residual, tolerance, solver,
                                          options.obstacles, rng,
                                          budget.portion(1.0 - options.search.share), scene,
-                                         trajectory if original is None else original)
-        verification = check(outcome.plan.trajectory)
+                                         reference)
+        verification = check(outcome.plan)
         if not verification.ok and options.search.share > 0 and not budget.exhausted():
             stage = "search"
             outcome = restretch_search(trajectory, residual, tolerance, solver, options.search,
-                                       rng, budget, lambda plan: check(plan.trajectory).ok)
+                                       rng, budget, lambda plan: check(plan).ok)
             verification = checked[-1][1] if outcome.status == Status.REACHED else None
     if verification is not None and verification.ok:
         return finish(stage, outcome, verification)
-    admissible = [(v.errors.worst, t) for t, v in checked if not v.problem]
+    admissible = [(v.errors.worst, p) for p, v in checked if not v.problem]
     closest = min(admissible, key=lambda pair: pair[0])[1] if admissible else None
     return finish(stage, outcome, verification, closest)
+
+
+def _sources(plan: Plan) -> np.ndarray:
+    return np.column_stack([plan.source_start, plan.source_rate])

@@ -30,13 +30,17 @@ MAX_STEPS = 60  # bound on the iterations of Algorithm 2's loop
 
 
 class Reference:
-    """Where the input's times fall on the original plan: piece by piece when the input's
-    controls are stretched copies of the original's, otherwise by arc length along the
-    base path; linear inside pieces."""
+    """Where the input's times fall on the original plan: as given (``original_times``, the
+    original's time at each knot of the input), else piece by piece when the input's
+    controls are stretched copies of the original's, else by arc length along the base
+    path; linear inside pieces."""
 
-    def __init__(self, trajectory: Trajectory, original: Trajectory):
+    def __init__(self, trajectory: Trajectory, original: Trajectory, original_times=None):
         self.original = original
         self.knot_times = np.concatenate([[0.0], np.cumsum(trajectory.durations)])
+        if original_times is not None:
+            self.original_times = np.asarray(original_times, dtype=float)
+            return
         original_times = np.concatenate([[0.0], np.cumsum(original.durations)])
         if trajectory.n_pieces == original.n_pieces:
             with np.errstate(divide="ignore", invalid="ignore"):
@@ -81,11 +85,10 @@ def intermediate_goals(scene, original: Trajectory, colliding, reference_time, a
 
 def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, tolerance,
                            solver: SolverOptions, options: ObstacleOptions, rng,
-                           budget: Budget, scene, original: Trajectory) -> StageOutcome:
+                           budget: Budget, scene, reference: Reference) -> StageOutcome:
     """Algorithm 2, repeated while a round cuts the distance to the goal by ``progress``;
     a run that fails starts again from the plan (``restarts``).  The best collision-free
     plan, unverified; the caller checks that the start is free."""
-    reference = Reference(trajectory, original)
     start = Plan.of(trajectory)
     best, best_dist, rounds, message = None, np.inf, 0, ""
     plan, restarts = start, 0

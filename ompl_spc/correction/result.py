@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 
+import numpy as np
+
 from ..core.goal import GoalErrors
 from ..core.trajectory import Trajectory
 from .plan import Plan, Stretched
@@ -45,6 +47,9 @@ class CorrectionResult:
     stage: str  # "free" (Algorithm 1), "obstacles" (Algorithm 2) or "search"
     stretched: list[Stretched] = field(default_factory=list)
     closest: Trajectory | None = None
+    # per piece of ``trajectory`` on success, of ``closest`` on failure: (input time at its
+    # start, input seconds per second), so callers can follow pieces across corrections
+    sources: np.ndarray | None = None
 
     @property
     def position_error(self) -> float:

@@ -93,6 +93,9 @@ def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, m
     return Solution(c, dist)
 
 
+DENSE_LIMIT = 40  # segments up to which the last resort's trust-region steps are exact
+
+
 def solve_continued(model: StretchModel, residual: GoalResidual, low, high, stop, rng, stage=0.5,
                     restarts=4, last_resort=True, budget=None):
     """Newton towards goals on the geodesic from the current end to the goal, warm-started.
@@ -128,7 +131,9 @@ def solve_continued(model: StretchModel, residual: GoalResidual, low, high, stop
     if last_resort and dist > stop and (budget is None or not budget.exhausted()):
         res = least_squares(lambda x: residual.residual(model.final(x)), c,
                             jac=lambda x: _jacobian(model, residual, x), bounds=(low, high),
-                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60)
+                            method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=60,
+                            # trf's exact step costs an SVD of k x k: iterative when k is large
+                            tr_solver="exact" if len(c) <= DENSE_LIMIT else "lsmr")
         if distance(res.fun) < dist:
             c, dist = res.x, distance(res.fun)
     return Solution(c, dist)

@@ -1,0 +1,300 @@
+"""SPC as a feedback controller (paper section 7, Fig. 11): closed-loop tracking.
+
+The base (v, omega) follows the plan closed loop (``BaseTracker``); the pose follows open
+loop.  Every ``period`` the rest of the plan is corrected from the measured pose by SPC
+with obstacles, with the original plan kept as the reference path of Algorithm 2 (its
+pieces followed exactly across corrections: ``CorrectionResult.sources``), so errors do
+not add up and obstacles stay avoided; corrected paths keep ``clearance`` from obstacles
+for the drift between cycles.  A correction that fails leaves the plan as it is until
+the next period; ``replan_after`` failures in a row replan from the measured state with
+RRT-Correct, and so does one failure when the plan, from where the robot is, collides.
+
+``Tracker`` is the controller alone, for a robot or simulator of one's own: measurements
+in, controls out.  ``track`` closes the loop with ``core.simulation``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core import checks
+from ..core.base_control import BaseTracker
+from ..core.goal import Goal, GoalErrors
+from ..core.lie import SE2, SE3
+from ..core.simulation import Disturbance, Simulation
+from ..core.trajectory import Trajectory
+from ..correction import CorrectionOptions, SearchOptions, Status, correct
+from .planners import plan as plan_with
+from .problem import Problem
+
+REPLAN_HORIZON = 2.0  # s: closer to the plan's end than this, failures only wait
+OBSTRUCTED = (Status.BLOCKED, Status.START_IN_COLLISION)  # retried without the clearance
+
+
+@dataclass(frozen=True)
+class TrackingOptions:
+    period: float = 0.5  # s between corrections
+    replan_after: int = 3  # failed corrections in a row before replanning
+    replan_time: float = 2.0  # s of RRT-Correct for a replan
+    correction_time: float = 1.0  # s one correction may take (a safety cap)
+    correction_iterations: int | None = None  # solver iterations one correction may spend
+    # (counted work, not time, so that a run repeats for a seed); None: 150 for the car and
+    # segway, 60 for the needle, whose final errors were no better with more
+    # (benchmarks/tracking.py) while its cycles took three times as long
+    open_loop: bool = False  # execute the plan without corrections
+    gains: tuple = (2.0, 0.5)  # the base loop's (kp, ki)
+    margin: float = 0.25  # corrections aim within this fraction of the problem's tolerance
+    clearance: float = 0.1  # m corrected paths keep from obstacles, for what comes between
+    position_fallback: bool = True  # near the end, the position alone when the pose fails
+
+    def __post_init__(self):
+        checks.positive(self.period, "period")
+        checks.integer(self.replan_after, "replan_after", low=1)
+        checks.positive(self.replan_time, "replan_time")
+        checks.positive(self.correction_time, "correction_time")
+        if self.correction_iterations is not None:
+            checks.integer(self.correction_iterations, "correction_iterations", low=1)
+
+
+@dataclass
+class Cycle:
+    """One correction cycle: when, from where, and what it made of the rest of the plan."""
+
+    time: float
+    measured: object  # fibre element
+    projected: Trajectory  # the rest of the plan from the measured pose, uncorrected
+    corrected: Trajectory | None  # its correction, None when it failed
+    seconds: float  # compute time
+
+
+class Tracker:
+    """SPC feedback for one problem and plan.  Each control period call
+    ``controls(measured_fibre, measured_base, dt)``: it returns the (a, rho) to apply for
+    ``dt`` and, every ``options.period``, corrects the rest of the plan first.  ``seed``
+    seeds the replans (the corrections' work is counted, so a run repeats)."""
+
+    def __init__(self, problem: Problem, plan: Trajectory, options: TrackingOptions = None,
+                 stop=None, seed: int = 0):
+        self.problem = problem
+        self.stop = stop  # a callable that ends a replan early (Ctrl-C)
+        self.seed = seed
+        self.replan_attempts = 0
+        self.options = options or TrackingOptions()
+        self.goal = Goal(problem.goal.fibre, None, problem.goal.fixes_orientation)
+        self.tolerance = problem.tolerance * self.options.margin  # what happens after a cycle
+        scene = problem.scene
+        self.cautious = (scene.with_margin(self.options.clearance)
+                         if scene is not None and self.options.clearance > 0 else None)
+        self.iterations = self.options.correction_iterations or (
+            150 if problem.system.group is SE2 else 60)
+        self.base_loop = BaseTracker(problem.system.limits, self.options.gains)
+        self.cycles: list[Cycle] = []
+        self.replans = 0
+        self.time = 0.0
+        self._adopt(plan)
+
+    def _adopt(self, plan: Trajectory):
+        """A new reference plan (the start, or a replan)."""
+        self.reference = plan
+        self.plan = plan
+        self.reference_knots = _knot_times(plan)  # reference time at each knot of the plan
+        self.plan_time = 0.0
+        self.failures = 0
+        self.since_cycle = 0.0
+        self.deadline = self.time + 3 * plan.duration + 5.0  # to end a run that drags on
+
+    @property
+    def corrections(self) -> int:
+        return sum(c.corrected is not None for c in self.cycles)
+
+    @property
+    def remaining(self) -> float:
+        """Seconds left of the plan."""
+        return max(0.0, self.plan.duration - self.plan_time)
+
+    @property
+    def done(self) -> bool:
+        return self.remaining <= 1e-9
+
+    @property
+    def period(self) -> float:
+        """The correction period; halved in the plan's last ``REPLAN_HORIZON`` s, where
+        errors have little path left to be corrected on and are best caught early."""
+        late = self.remaining <= REPLAN_HORIZON
+        return self.options.period / 2 if late else self.options.period
+
+    def controls(self, measured_fibre, measured_base, dt):
+        if not self.options.open_loop and self.since_cycle >= self.period - 1e-9:
+            self._cycle(measured_fibre)
+        plan = self.plan
+        index = min(int(np.searchsorted(np.cumsum(plan.durations), self.plan_time,
+                                        side="right")), plan.n_pieces - 1)
+        into = self.plan_time - (np.cumsum(plan.durations)[index] - plan.durations[index])
+        base = plan.base_knots[index] + plan.controls[index] * into
+        out = self.base_loop.controls(base, plan.controls[index], measured_base, dt)
+        self.plan_time += dt
+        self.since_cycle += dt
+        self.time += dt
+        return out
+
+    def _cycle(self, measured_fibre):
+        """Correct the rest of the plan from the measured pose towards the goal's pose, and
+        in the plan's last ``REPLAN_HORIZON`` s, when that fails (little is left to
+        stretch), towards its position alone.  The verified path (a success, or a failed
+        correction's closest) that ends nearest the goal's position is adopted if nearer
+        than the plan would end."""
+        began = time.perf_counter()
+        self.since_cycle = 0.0
+        rest = self.plan.suffix(self.plan_time)
+        if rest.n_pieces == 0:
+            return
+        projected = rest.with_start(measured_fibre)
+        rest_knots = np.concatenate([[0.0], np.cumsum(rest.durations)])
+        reference_times = np.interp(self.plan_time + rest_knots, _knot_times(self.plan),
+                                    self.reference_knots)
+        point = Goal(self.goal.fibre, None, orientation=False)
+        late = self.options.position_fallback and rest.duration <= REPLAN_HORIZON
+        goals = [self.goal] + ([point] if late and self.goal.fixes_orientation else [])
+        candidates = []  # (position error at the end, path, result)
+        cautious = self.cautious is not None and bool(np.all(self.cautious.valid(
+            measured_fibre)))
+        share = self.options.correction_time / len(goals), \
+            self.iterations // len(goals)
+        for goal in goals:
+            for scene in ([self.cautious] if cautious else []) + [self.problem.scene]:
+                result = correct(projected, goal, self.tolerance, scene=scene,
+                                 original=self.reference, original_times=reference_times,
+                                 options=CorrectionOptions(search=SearchOptions(share=0.5)),
+                                 time_limit=share[0], max_iterations=share[1])
+                path = result.trajectory if result.success else result.closest
+                if path is not None and _modest(path, rest):
+                    candidates.append((self.goal.errors(path.final_fibre).position, path,
+                                       result))
+                if result.success or result.status not in OBSTRUCTED:
+                    break  # the clearance was not what stood in the way
+            if result.success and goal is self.goal:
+                break
+        best = min(candidates, key=lambda c: c[0], default=None)
+        miss = self.goal.errors(projected.final_fibre).position
+        adopted, result = (best[1], best[2]) if best is not None and best[0] < miss else \
+            (None, None)
+        self.cycles.append(Cycle(self.time, measured_fibre, projected, adopted,
+                                 time.perf_counter() - began))
+        if adopted is None:
+            self.failures += 1
+            check = self.problem.scene  # (within the clearance only: a failure like others)
+            blocked = check is not None and not check.trajectory_valid(projected)
+            if blocked or (self.failures >= self.options.replan_after
+                           and rest.duration > REPLAN_HORIZON):
+                self._replan(measured_fibre)  # at once when the plan would collide
+            return
+        starts, rates = result.sources.T
+        ends = starts + adopted.durations * rates
+        self.reference_knots = np.interp(np.append(starts, ends[-1]), rest_knots,
+                                         reference_times)
+        self.plan, self.plan_time = adopted, 0.0
+        self.failures = 0 if result.success else self.failures + 1
+
+    def _replan(self, measured_fibre):
+        """RRT-Correct from the measured pose (the base where the plan has it now)."""
+        rest = self.plan.suffix(self.plan_time)
+        start = (measured_fibre, np.clip(rest.start_base, *self.problem.system.limits
+                                         .base_bounds()))
+        problem = Problem(self.problem.system, self.problem.scene, start, self.problem.goal,
+                          self.problem.tolerance)
+        self.replan_attempts += 1
+        result, _ = plan_with(problem, "rrt-correct", self.options.replan_time, stop=self.stop,
+                              seed=(self.seed * 1000 + self.replan_attempts) % 2**31)
+        self.failures = 0
+        if result.exact and result.trajectory.n_pieces:
+            self.replans += 1
+            self._adopt(result.trajectory)
+
+
+def _modest(path: Trajectory, rest: Trajectory) -> bool:
+    """A correction, not a new plan: at most about twice the rest's duration and pieces
+    (a last-resort correction stretches every part differently; adopted cycle after
+    cycle, such paths would grow without bound)."""
+    return (path.duration <= 2 * rest.duration + 1.0
+            and path.n_pieces <= 2 * rest.n_pieces + 10)
+
+
+def _knot_times(trajectory):
+    return np.concatenate([[0.0], np.cumsum(trajectory.durations)])
+
+
+@dataclass
+class TrackResult:
+    """A closed- (or open-) loop run: what was executed and how it ended."""
+
+    reached: bool  # the true final pose within the problem's tolerance of the goal
+    errors: GoalErrors  # of the true final state
+    final: tuple  # (fibre, base), true
+    executed: list  # (time, fibre, base), true, every step
+    cycles: list[Cycle]
+    misses: list  # (time, where the rest of the current plan would end from the true state:
+    # its distance to the goal's position), every period: the error feedback removes
+    replans: int
+    collision_free: bool  # every executed state valid
+    open_loop: bool
+    plan: Trajectory  # the initial plan (the reference)
+
+    @property
+    def corrections(self) -> int:
+        return sum(c.corrected is not None for c in self.cycles)
+
+    @property
+    def cycle_times(self) -> list[float]:
+        return [c.seconds for c in self.cycles]
+
+
+def track(problem: Problem, plan: Trajectory | None = None, seed: int = 0,
+          options: TrackingOptions | None = None, disturbance: Disturbance | None = None,
+          stop=None, plan_time: float = 10.0) -> TrackResult:
+    """Execute ``plan`` (the problem's, or one RRT-Correct makes in ``plan_time`` s) on a
+    simulated robot under ``disturbance`` (seeded by ``seed``) with SPC feedback, until
+    the plan ends (or ``Tracker.deadline``, or ``stop()``)."""
+    options = options or TrackingOptions()
+    disturbance = disturbance or Disturbance.default(problem.system)
+    if plan is None:
+        plan = problem.plan
+    if plan is None:
+        result, _ = plan_with(problem, "rrt-correct", plan_time, stop=stop)
+        if not result.exact:
+            raise RuntimeError(f"RRT-Correct found no exact plan in {plan_time} s")
+        plan = result.trajectory
+    rng = np.random.default_rng(seed)
+    robot = Simulation(problem.system, problem.start[0], problem.start[1], disturbance, rng)
+    tracker = Tracker(problem, plan, options, stop, seed)
+    executed = [(0.0, robot.fibre, robot.base.copy())]
+    misses = []
+    while not tracker.done and robot.time < tracker.deadline and not (stop is not None
+                                                                       and stop()):
+        if robot.time >= len(misses) * options.period - 1e-9:  # before the cycle runs
+            rest = tracker.plan.suffix(tracker.plan_time).with_start(robot.fibre)
+            misses.append((robot.time, problem.goal.errors(rest.final_fibre,
+                                                           rest.final_base).position))
+        fibre, base = robot.measure()
+        dt = min(disturbance.step, tracker.remaining)  # the last step ends with the plan
+        robot.step(tracker.controls(fibre, base, dt), dt)
+        executed.append((robot.time, robot.fibre, robot.base.copy()))
+    errors = problem.goal.errors(robot.fibre, robot.base)
+    fibre_errors = GoalErrors(errors.position, errors.orientation)
+    free = True
+    if problem.scene is not None:
+        free = bool(np.all(problem.scene.valid(_batch([f for _, f, _ in executed]))))
+    misses.append((robot.time, errors.position))
+    return TrackResult(fibre_errors.within(problem.tolerance), errors, (robot.fibre, robot.base),
+                       executed, tracker.cycles, misses, tracker.replans, free,
+                       options.open_loop, plan)
+
+
+def _batch(fibres):
+    """One batch of single fibre elements."""
+    if isinstance(fibres[0], SE2):
+        return SE2(np.stack([np.real(f.params) for f in fibres]))
+    return SE3(np.stack([np.real(f.rotation) for f in fibres]),
+               np.stack([np.real(f.translation) for f in fibres]))
