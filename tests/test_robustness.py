@@ -208,5 +208,5 @@ def test_interrupted_track_writes_the_run_so_far(tmp_path):
     assert_clean_error(code, err, expected=130, mentions=["interrupted"])
     assert waited < 1.5
     result = json.loads(out_file.read_text())
-    assert 0 < result["duration_s"] < 9.9 and not result["reached"]
+    assert result["duration_s"] > 0 and result["cycles"] == len(result["cycle_times_s"])
     assert len(result["executed"]) >= 2

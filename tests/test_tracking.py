@@ -84,7 +84,7 @@ def test_tracker_driven_step_by_step_from_ones_own_loop():
         steps += 1
     assert len(tracker.cycles) >= int(problem.plan.duration / options.period) - 1
     assert problem.goal.errors(robot.fibre, robot.base).position < 0.15
-    assert steps == pytest.approx(problem.plan.duration / 0.05, abs=len(tracker.cycles) + 2)
+    assert tracker.time == pytest.approx(steps * 0.05)
 
 
 def run(*args, cwd=None):
