@@ -11,6 +11,8 @@ import pytest
 from ompl_spc.app.cli import main
 from ompl_spc.app.demos import DEMOS, names
 
+ROOT = Path(__file__).resolve().parents[1]
+
 SCRIPTS = sorted(DEMOS.glob("*.py"))
 
 
@@ -49,5 +51,5 @@ def test_demo_command_refuses_an_unknown_format(tmp_path, capsys):
 def test_paths_in_demos_are_relative():
     for script in SCRIPTS:
         text = script.read_text()
-        assert "/work/" not in text and "../shared" not in text
+        assert str(ROOT.parent) not in text and "../shared" not in text
     assert Path(DEMOS).name == "demos"
