@@ -23,7 +23,7 @@ import numpy as np
 from ..core import checks
 from ..core.base_control import BaseTracker
 from ..core.goal import Goal, GoalErrors
-from ..core.lie import SE2, SE3
+from ..core.lie import SE2, stack
 from ..core.simulation import Disturbance, Simulation
 from ..core.trajectory import Trajectory
 from ..correction import CorrectionOptions, SearchOptions, Status, correct
@@ -100,7 +100,7 @@ class Tracker:
         """A new reference plan (the start, or a replan)."""
         self.reference = plan
         self.plan = plan
-        self.reference_knots = _knot_times(plan)  # reference time at each knot of the plan
+        self.reference_knots = plan.knot_times  # reference time at each knot of the plan
         self.plan_time = 0.0
         self.failures = 0
         self.since_cycle = 0.0
@@ -130,10 +130,10 @@ class Tracker:
         if not self.options.open_loop and self.since_cycle >= self.period - 1e-9:
             self._cycle(measured_fibre)
         plan = self.plan
-        index = min(int(np.searchsorted(np.cumsum(plan.durations), self.plan_time,
-                                        side="right")), plan.n_pieces - 1)
-        into = self.plan_time - (np.cumsum(plan.durations)[index] - plan.durations[index])
-        base = plan.base_knots[index] + plan.controls[index] * into
+        index = min(int(np.searchsorted(plan.knot_times[1:], self.plan_time, side="right")),
+                    plan.n_pieces - 1)
+        base = plan.base_knots[index] + plan.controls[index] * (self.plan_time
+                                                                - plan.knot_times[index])
         out = self.base_loop.controls(base, plan.controls[index], measured_base, dt)
         self.plan_time += dt
         self.since_cycle += dt
@@ -152,8 +152,8 @@ class Tracker:
         if rest.n_pieces == 0:
             return
         projected = rest.with_start(measured_fibre)
-        rest_knots = np.concatenate([[0.0], np.cumsum(rest.durations)])
-        reference_times = np.interp(self.plan_time + rest_knots, _knot_times(self.plan),
+        rest_knots = rest.knot_times
+        reference_times = np.interp(self.plan_time + rest_knots, self.plan.knot_times,
                                     self.reference_knots)
         point = Goal(self.goal.fibre, None, orientation=False)
         late = self.options.position_fallback and rest.duration <= REPLAN_HORIZON
@@ -222,10 +222,6 @@ def _modest(path: Trajectory, rest: Trajectory) -> bool:
             and path.n_pieces <= 2 * rest.n_pieces + 10)
 
 
-def _knot_times(trajectory):
-    return np.concatenate([[0.0], np.cumsum(trajectory.durations)])
-
-
 @dataclass
 class TrackResult:
     """A closed- (or open-) loop run: what was executed and how it ended."""
@@ -285,16 +281,9 @@ def track(problem: Problem, plan: Trajectory | None = None, seed: int = 0,
     fibre_errors = GoalErrors(errors.position, errors.orientation)
     free = True
     if problem.scene is not None:
-        free = bool(np.all(problem.scene.valid(_batch([f for _, f, _ in executed]))))
+        fibres = stack(problem.system.group, [f for _, f, _ in executed])
+        free = bool(np.all(problem.scene.valid(fibres)))
     misses.append((robot.time, errors.position))
     return TrackResult(fibre_errors.within(problem.tolerance), errors, (robot.fibre, robot.base),
                        executed, tracker.cycles, misses, tracker.replans, free,
                        options.open_loop, plan)
-
-
-def _batch(fibres):
-    """One batch of single fibre elements."""
-    if isinstance(fibres[0], SE2):
-        return SE2(np.stack([np.real(f.params) for f in fibres]))
-    return SE3(np.stack([np.real(f.rotation) for f in fibres]),
-               np.stack([np.real(f.translation) for f in fibres]))

@@ -377,3 +377,11 @@ class SE3:
                          rel[..., 1, 0] - rel[..., 0, 1]], -1)
         sin = 0.5 * np.linalg.norm(skew, axis=-1)
         return pos, np.arctan2(sin, cos)
+
+
+def stack(group, items):
+    """Single elements and batches of ``group`` (SE2 or SE3) concatenated into one batch."""
+    if group is SE2:
+        return group(np.concatenate([np.atleast_2d(g.params) for g in items]))
+    return group(np.concatenate([g.rotation.reshape(-1, 3, 3) for g in items]),
+                 np.concatenate([g.translation.reshape(-1, 3) for g in items]))

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .lie import SE2
+from .lie import SE2, stack
 from .systems import System
 
 
@@ -58,6 +58,11 @@ class Trajectory:
         return float(self.durations.sum())
 
     @cached_property
+    def knot_times(self) -> np.ndarray:
+        """The time at each knot: 0, then the end of every piece."""
+        return np.concatenate([[0.0], np.cumsum(self.durations)])
+
+    @cached_property
     def base_knots(self):
         """Base states (v, omega) at the piece boundaries, shape (n+1, 2)."""
         steps = np.cumsum(self.controls * self.durations[:, None], axis=0)
@@ -87,9 +92,9 @@ class Trajectory:
         """World fibre poses at the piece boundaries (batch of n+1)."""
         group = self.group
         if self.n_pieces == 0:
-            return _stack(group, [self.start_fibre])
+            return stack(group, [self.start_fibre])
         prefix = self.start_fibre.compose(group.cumulative(self.transforms))
-        return _stack(group, [self.start_fibre, prefix])
+        return stack(group, [self.start_fibre, prefix])
 
     @cached_property
     def knot_matrices(self):
@@ -246,7 +251,7 @@ class Trajectory:
         counts = np.maximum(1, np.ceil(self.durations / max_step - 1e-9)).astype(np.int64)
         piece = np.repeat(np.arange(self.n_pieces), counts)
         if piece.size == 0:
-            return (np.zeros(1), _stack(self.group, [self.start_fibre]), self.start_base[None],
+            return (np.zeros(1), stack(self.group, [self.start_fibre]), self.start_base[None],
                     np.zeros(1, np.int64))
         index = np.arange(piece.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
         part = (self.durations / counts)[piece]
@@ -257,7 +262,7 @@ class Trajectory:
         fibre = self.start_fibre.compose(self.group.cumulative(parts))
         times = np.concatenate([[0.0], np.cumsum(part)])
         base = np.concatenate([self.start_base[None], base0 + controls * part[:, None]])
-        return (times, _stack(self.group, [self.start_fibre, fibre]), base,
+        return (times, stack(self.group, [self.start_fibre, fibre]), base,
                 np.concatenate([[0], piece]))
 
     def state_at(self, time: float):
@@ -275,16 +280,6 @@ class Trajectory:
     def final_after_stretch(self, indices, factors):
         """Final fibre pose after stretching ``indices`` by ``factors`` (cached eq. 8)."""
         return StretchModel(self, indices).final(factors)
-
-
-def _stack(group, items):
-    """Concatenate single elements and batches of one group into one batch."""
-    if group is SE2:
-        params = [np.atleast_2d(g.params) for g in items]
-        return group(np.concatenate(params))
-    rot = [g.rotation.reshape(-1, 3, 3) for g in items]
-    trans = [g.translation.reshape(-1, 3) for g in items]
-    return group(np.concatenate(rot), np.concatenate(trans))
 
 
 def suffix_products(mats):

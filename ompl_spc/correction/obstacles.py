@@ -37,11 +37,11 @@ class Reference:
 
     def __init__(self, trajectory: Trajectory, original: Trajectory, original_times=None):
         self.original = original
-        self.knot_times = np.concatenate([[0.0], np.cumsum(trajectory.durations)])
+        self.knot_times = trajectory.knot_times
         if original_times is not None:
             self.original_times = np.asarray(original_times, dtype=float)
             return
-        original_times = np.concatenate([[0.0], np.cumsum(original.durations)])
+        original_times = original.knot_times
         if trajectory.n_pieces == original.n_pieces:
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = np.where(trajectory.durations > 0,

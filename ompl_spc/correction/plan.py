@@ -37,8 +37,7 @@ class Plan:
     @classmethod
     def of(cls, trajectory: Trajectory) -> Plan:
         """The input trajectory itself."""
-        starts = np.concatenate([[0.0], np.cumsum(trajectory.durations)[:-1]])
-        return cls(trajectory, starts, np.ones(trajectory.n_pieces))
+        return cls(trajectory, trajectory.knot_times[:-1], np.ones(trajectory.n_pieces))
 
     @property
     def n_pieces(self) -> int:
