@@ -99,9 +99,13 @@ def user_trajectory(system, rng, pieces=16):
 # --- definitions ----------------------------------------------------------------------------
 @pytest.mark.parametrize("change, field", [
     (dict(group="SE4"), "group"),
-    (dict(base=[]), "base"),
+    (dict(base=[]), "limits.wx"),  # first order now: the base's limits are unknown names
     (dict(base="wx"), "base"),
-    (dict(controls=["ax", "ay"]), "controls"),
+    (dict(controls=["ax", "ay"]), "rate"),  # fewer controls than base: the general form
+    (dict(rate=lambda z, u: u), "twist"),  # a twist of one argument beside a rate
+    (dict(rate=lambda z, u: u[..., :2], twist=lambda z, u: z), "rate"),
+    (dict(rate="u", twist=lambda z, u: z), "rate"),
+    (dict(frames=lambda z: z), "frames"),  # SO3 has no parts
     (dict(base=["wx", "wx", "wz"]), "base"),
     (dict(base=["orientation", "wy", "wz"]), "base"),
     (dict(limits={"wx": [-1, 1]}), "limits.wy"),
@@ -302,3 +306,21 @@ def test_plan_command_with_a_system_of_a_user_module(tmp_path):
     result = json.loads(out)
     assert code == 0 and result["exact"] and result["collision_free"], err
     assert result["trajectory"]["system"] == "mymodels:aircraft"
+
+
+@pytest.mark.parametrize("change, field", [
+    (dict(rate=lambda z, u: u[..., :1]), "rate"),  # a first-order system with a rate
+    (dict(twist=lambda z: np.stack([z[..., 0]] * 3, -1)), "twist"),  # needs (z, u)
+    (dict(frames=lambda z: np.zeros(z.shape[:-1] + (1, 2))), "frames"),
+    (dict(frames=lambda z: np.zeros(z.shape[:-1] + (3,))), "frames"),
+    (dict(limits={"v": [0.2, 0.1], "omega": [-1, 1]}), "limits.v"),
+])
+def test_a_bad_general_definition_names_the_argument(change, field):
+    args = dict(name="s", group="SE2", base=[], controls=["v", "omega"],
+                limits={"v": [0.25, 0.5], "omega": [-1, 1]},  # need not contain 0
+                twist=lambda z, u: np.stack([u[..., 0], 0 * u[..., 0], u[..., 1]], -1))
+    ompl_spc.SymmetricSystem(**args)  # the unchanged definition is valid
+    args.update(change)
+    with pytest.raises(InputError) as err, np.errstate(all="ignore"):
+        ompl_spc.SymmetricSystem(**args)
+    assert err.value.field == field

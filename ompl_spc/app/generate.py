@@ -52,8 +52,9 @@ def perturbed_goal(trajectory: Trajectory, rng, count=3, factors=(0.7, 1.4)):
     """Final fibre pose after stretching ``count`` random pieces (within control limits)."""
     count = min(count, trajectory.n_pieces)
     indices = rng.choice(trajectory.n_pieces, size=count, replace=False)
-    low = np.maximum(trajectory.min_stretch()[indices], factors[0])
-    c = rng.uniform(low, np.maximum(low, factors[1]))
+    low, high = (bound[indices] for bound in trajectory.stretch_bounds())
+    low = np.maximum(low, factors[0])
+    c = rng.uniform(low, np.maximum(low, np.minimum(high, factors[1])))
     return trajectory.stretched(indices, c).final_fibre, indices, c
 
 

@@ -45,10 +45,11 @@ def one_step_count(amount) -> int:
     return max(1, math.ceil(amount))
 
 
-def arrays(base0, controls, durations, substeps, m):
-    return (np.asarray(base0, dtype=float).reshape(-1, m),
-            np.asarray(controls, dtype=float).reshape(-1, m),
-            np.atleast_1d(np.asarray(durations, dtype=float)),
+def arrays(base0, controls, durations, substeps, m, k):
+    durations = np.atleast_1d(np.asarray(durations, dtype=float))
+    n = durations.shape[0]
+    return (np.asarray(base0, dtype=float).reshape(n, m),
+            np.asarray(controls, dtype=float).reshape(n, k), durations,
             np.atleast_1d(np.asarray(substeps, dtype=np.int64)))
 
 
@@ -59,7 +60,7 @@ class Pieces:
     def __init__(self, system, base0, controls, durations, substeps):
         self.system = system
         self.base0, self.controls, self.durations, self.substeps = arrays(
-            base0, controls, durations, substeps, system.m)
+            base0, controls, durations, substeps, system.m, system.k)
         self.count = self.substeps.shape[0]
         self.offsets = np.concatenate([[0], np.cumsum(self.substeps)])
         self.single = bool(np.all(self.substeps == 1))
@@ -90,6 +91,16 @@ class Pieces:
         if stretch is None:
             return np.ones(self.count)
         return np.broadcast_to(np.asarray(stretch, dtype=float), (self.count,))
+
+    def deformed(self, stretch):
+        """(controls, durations) of the pieces stretched by c: (u / c, c d), the paper's
+        change that keeps each piece's base curve."""
+        c = self.stretch(stretch)
+        return self.controls / c[:, None], self.durations * c
+
+    def stretch_bounds(self):
+        """(low, high) of c per piece: the controls / c stay within their limits."""
+        return self.system.limits.min_stretch(self.controls), np.full(self.count, np.inf)
 
     def take(self, indices):
         """The prepared pieces ``indices`` only, with what was computed carried over."""

@@ -1,10 +1,19 @@
-"""The built-in robots (SPEC section 1), each a ``SymmetricSystem`` defined by its twist.
+"""The built-in robots (SPEC sections 1 and 6), each a ``SymmetricSystem`` defined by its twist.
 
 Base (v, omega), controls (a, rho): v' = a, omega' = rho.
 
 - car (paper eq. 3), SE(2): x' = cos(theta) v, y' = sin(theta) v, theta' = omega v;
 - segway (section 7), SE(2): the same with theta' = omega;
 - needle (section 4), SE(3): body twist linear (0, 0, v), angular (curvature v, 0, omega).
+
+OMPL.app's robots (SPEC section 6):
+
+- kinematic_car, SE(2), first order: controls speed v and steering angle, twist
+  (v, 0, v tan(steer) / L);
+- unicycle, SE(2), first order: controls v and omega, twist (v, 0, omega) (OMPL's
+  RigidBodyPlanningWithControls);
+- dynamic_car, SE(2), the paper's form: base (v, phi), controls their rates, twist
+  (v, 0, v tan(phi) / L).
 
 A factory takes a problem file's ``params`` (the needle's ``curvature``, and ``limits``
 overriding the defaults below) and returns the system.  Each twist carries its model
@@ -112,4 +121,77 @@ def _json(limits):
     return {name: list(interval) for name, interval in limits.items()}
 
 
-BUILTIN = {"car": car, "segway": segway, "needle": needle}
+def kinematic_car(params=None):
+    params, limits, wheelbase = _app_params("kinematic_car", params)
+
+    def twist(z, u, speed_scale=1.0, turn_scale=1.0):
+        v = speed_scale * u[..., 0]
+        return np.stack([v, np.zeros_like(v), turn_scale * v * np.tan(u[..., 1]) / wheelbase],
+                        -1)
+    return _general("kinematic_car", (), ("v", "steer"), limits, twist, params)
+
+
+def unicycle(params=None):
+    params, limits, _ = _app_params("unicycle", params)
+
+    def twist(z, u, speed_scale=1.0, turn_scale=1.0):
+        v = speed_scale * u[..., 0]
+        return np.stack([v, np.zeros_like(v), turn_scale * u[..., 1]], -1)
+    return _general("unicycle", (), ("v", "omega"), limits, twist, params)
+
+
+def dynamic_car(params=None):
+    params, limits, wheelbase = _app_params("dynamic_car", params)
+
+    def twist(z, speed_scale=1.0, turn_scale=1.0):
+        v = speed_scale * z[..., 0]
+        return np.stack([v, np.zeros_like(v), turn_scale * v * np.tan(z[..., 1]) / wheelbase],
+                        -1)
+    try:
+        return SymmetricSystem("dynamic_car", "SE2", ("v", "phi"), ("a", "dphi"), limits, twist,
+                               model=APP_MODEL, disturbance=APP_DISTURBANCE, params=params)
+    except InputError as err:
+        raise InputError(f"params.{err.field}", err.reason) from None
+
+
+APP_LIMITS = {  # OMPL.app's bounds
+    "kinematic_car": {"v": (-5.0, 5.0), "steer": (-0.5236, 0.5236)},
+    "unicycle": {"v": (-0.5, 0.5), "omega": (-0.5, 0.5)},
+    "dynamic_car": {"v": (-1.0, 1.0), "phi": (-0.5236, 0.5236), "a": (-0.5, 0.5),
+                    "dphi": (-0.0349, 0.0349)},
+}
+APP_MODEL = {"speed_scale": 1.0, "turn_scale": 1.0}  # slip
+APP_DISTURBANCE = {"control_noise": (0.02, 0.01), "control_bias": (0.01, 0.005),
+                   "model_error": {"speed_scale": 0.03, "turn_scale": 0.03},
+                   "model_noise": {"turn_scale": 0.02}}
+
+
+def _app_params(name, params):
+    """(params as written back, limits, wheelbase) of an OMPL.app robot."""
+    params = checks.require_object({} if params is None else params, "params")
+    wheeled = name != "unicycle"
+    checks.reject_unknown(params, ("limits", "wheelbase") if wheeled else ("limits",), "params")
+    given = params.get("limits", {})
+    checks.require_object(given, "params.limits")
+    checks.reject_unknown(given, tuple(APP_LIMITS[name]), "params.limits")
+    limits = dict(APP_LIMITS[name])
+    for key in given:
+        limits[key] = tuple(checks.vector(given, key, 2, "params.limits"))
+    out = {"limits": _json(limits)}
+    wheelbase = 1.0
+    if wheeled:
+        wheelbase = checks.number(params, "wheelbase", "params", 1.0, positive=True)
+        out["wheelbase"] = wheelbase
+    return out, limits, wheelbase
+
+
+def _general(name, base, controls, limits, twist, params):
+    try:
+        return SymmetricSystem(name, "SE2", base, controls, limits, twist, model=APP_MODEL,
+                               disturbance=APP_DISTURBANCE, params=params)
+    except InputError as err:  # the limits came from the file's params
+        raise InputError(f"params.{err.field}", err.reason) from None
+
+
+BUILTIN = {"car": car, "segway": segway, "needle": needle, "kinematic_car": kinematic_car,
+           "unicycle": unicycle, "dynamic_car": dynamic_car}

@@ -32,7 +32,7 @@ class Samples:
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
-    """A start state (fibre element, base (m,)) and pieces (controls (n, m), durations (n,)).
+    """A start state (fibre element, base (m,)) and pieces (controls (n, k), durations (n,)).
 
     ``substeps`` fixes each piece's integration sub-steps; a stretched piece keeps them,
     so the end state is smooth in the stretch factors (paper section 8).
@@ -47,16 +47,17 @@ class Trajectory:
 
     @classmethod
     def create(cls, system, start_fibre, start_base, controls, durations, substeps=None):
-        m = system.m
-        start_base = np.asarray(start_base, dtype=float).reshape(m)
-        controls = np.asarray(controls, dtype=float).reshape(-1, m)
+        start_base = np.asarray(start_base, dtype=float).reshape(system.m)
+        controls = np.asarray(controls, dtype=float).reshape(-1, system.k)
         durations = np.asarray(durations, dtype=float).reshape(-1)
+        knots = None
         if substeps is None:
-            knots = start_base + np.concatenate([np.zeros((1, m)),
-                                                 np.cumsum(controls * durations[:, None], 0)])
-            substeps = system.substeps(knots[:-1], controls, durations)
-        return cls(system, start_fibre, start_base, controls, durations,
-                   np.asarray(substeps, dtype=np.int64).reshape(-1))
+            knots, substeps = system.base_knots(start_base, controls, durations)
+        out = cls(system, start_fibre, start_base, controls, durations,
+                  np.asarray(substeps, dtype=np.int64).reshape(-1))
+        if knots is not None:
+            out.__dict__["base_knots"] = knots
+        return out
 
     @property
     def group(self):
@@ -78,8 +79,8 @@ class Trajectory:
     @cached_property
     def base_knots(self):
         """Base states at the piece boundaries, shape (n+1, m)."""
-        steps = np.cumsum(self.controls * self.durations[:, None], axis=0)
-        return self.start_base + np.concatenate([np.zeros((1, self.system.m)), steps])
+        return self.system.base_knots(self.start_base, self.controls, self.durations,
+                                      self.substeps)[0]
 
     @cached_property
     def prepared(self):
@@ -128,9 +129,10 @@ class Trajectory:
         return Trajectory.create(self.system, self.start_fibre, self.start_base, self.controls,
                                  self.durations)
 
-    def min_stretch(self):
-        """Smallest stretch factor per piece that keeps its controls within the limits."""
-        return self.system.limits.min_stretch(self.controls)
+    def stretch_bounds(self):
+        """(low, high) stretch factor (deformation parameter) per piece that keeps its
+        controls within the limits."""
+        return self.prepared.stretch_bounds()
 
     def locate(self, times):
         """(piece index, time into that piece) of ``times``: the piece running then (the
@@ -145,11 +147,13 @@ class Trajectory:
 
     # --- derived trajectories ----------------------------------------------------------
     def stretched(self, indices, factors) -> Trajectory:
-        """Distinct pieces ``indices`` stretched by ``factors`` (controls / c, duration * c).
+        """Distinct pieces ``indices`` stretched by ``factors`` (controls / c, duration * c;
+        in the general form the base-preserving deformation at c, ``general``).
 
         Only the stretched pieces are integrated again (eq. 8): the base knots, which
         stretching keeps, and the other pieces' cached transforms and stretch derivatives
-        carry over.  A piece stretched by c is this piece at c, so d/dc' = c d/dc there.
+        carry over.  A piece stretched by c is this piece at c, so d/dc' = c d/dc there
+        (the general form's deformation does not compose so: its derivatives are not kept).
         With every piece stretched nothing but the base knots carries over: integrating
         afresh, when needed, costs no more.
         """
@@ -157,15 +161,15 @@ class Trajectory:
         factors = np.asarray(factors, dtype=float)
         controls = self.controls.copy()
         durations = self.durations.copy()
-        controls[indices] /= factors[:, None]
-        durations[indices] *= factors
+        taken = self.prepared.take(indices)
+        controls[indices], durations[indices] = taken.deformed(factors)
         out = replace(self, controls=controls, durations=durations)
         cache, known = out.__dict__, self.__dict__  # where cached_property keeps its values
         cache["base_knots"] = self.base_knots  # shared, never written in place
         if (0 < len(indices) < self.n_pieces
                 and ("transforms" in known or "stretch_twists" in known)):
-            derivative = "stretch_twists" in known
-            moved, twists = self.prepared.take(indices).transforms(factors, derivative)
+            derivative = "stretch_twists" in known and not self.system.general
+            moved, twists = taken.transforms(factors, derivative)
             if "transforms" in known:
                 cache["transforms"] = self.transforms.replaced(indices, moved)
             if derivative:
@@ -237,7 +241,7 @@ class Trajectory:
         state this trajectory has then."""
         if duration >= self.duration - KNOT_TIME:
             return Trajectory(self.system, self.final_fibre, self.final_base,
-                              np.zeros((0, self.system.m)), np.zeros(0), np.zeros(0, np.int64))
+                              np.zeros((0, self.system.k)), np.zeros(0), np.zeros(0, np.int64))
         cut, index = self.cut(duration)
         return cut.slice(index, cut.n_pieces)
 
@@ -274,14 +278,34 @@ class Trajectory:
         index = np.arange(piece.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
         part = (self.durations / counts)[piece]
         controls = self.controls[piece]
-        base0 = self.base_knots[:-1][piece] + controls * (index * part)[:, None]
         substeps = np.maximum(1, np.ceil(self.substeps / counts).astype(np.int64))[piece]
+        if self.system.general:
+            base0, ends = self._part_bases(counts, part, substeps)
+        else:
+            base0 = self.base_knots[:-1][piece] + controls * (index * part)[:, None]
+            ends = base0 + controls * part[:, None]
         parts = self.system.pieces(base0, controls, part, substeps)[0]
         fibre = self.start_fibre.compose(self.group.cumulative(parts))
         times = np.concatenate([[0.0], np.cumsum(part)])
-        base = np.concatenate([self.start_base[None], base0 + controls * part[:, None]])
+        base = np.concatenate([self.start_base[None], ends])
         return Samples(times, self.group.stack([self.start_fibre, fibre]), base,
                        np.concatenate([[0], piece]))
+
+    def _part_bases(self, counts, part, substeps):
+        """Bases at the start and end of every part of ``sample`` (general form: the parts
+        of all pieces integrated side by side, part after part)."""
+        first = np.cumsum(counts) - counts
+        base0 = np.empty((part.shape[0], self.system.m))
+        ends = np.empty_like(base0)
+        z = self.base_knots[:-1].copy()
+        for j in range(int(counts.max(initial=0))):
+            pieces = np.nonzero(counts > j)[0]
+            rows = first[pieces] + j
+            base0[rows] = z[pieces]
+            z[pieces] = self.system.end_base(z[pieces], self.controls[pieces], part[rows],
+                                             substeps[rows])
+            ends[rows] = z[pieces]
+        return base0, ends
 
     def states_at(self, times):
         """(fibre batch, base (N, m)) at many ``times`` at once (clamped to the trajectory);
@@ -294,9 +318,10 @@ class Trajectory:
         durations = self.durations[index]
         steps = np.ceil(self.substeps[index] * offset / np.maximum(durations, 1e-300))
         base0 = self.base_knots[index]
-        rel = self.system.pieces(base0, self.controls[index], offset,
-                                 np.maximum(1, steps).astype(np.int64))[0]
-        return self.knots[index].compose(rel), base0 + self.controls[index] * offset[:, None]
+        steps = np.maximum(1, steps).astype(np.int64)
+        rel = self.system.pieces(base0, self.controls[index], offset, steps)[0]
+        return (self.knots[index].compose(rel),
+                self.system.end_base(base0, self.controls[index], offset, steps))
 
     def state_at(self, time: float):
         """(fibre, base) at ``time`` (clamped to the trajectory)."""

@@ -59,14 +59,16 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
             return StageOutcome(plan, passes, Status.DEGENERATE,
                                 f"only {len(candidates)} usable segments, {dim} needed to "
                                 f"span the goal's coordinates")
-        low = np.maximum(current.min_stretch(), 1e-3)
+        low, high = current.stretch_bounds()
+        low = np.maximum(low, 1e-3)
+        high = np.maximum(low, np.minimum(high, options.max_stretch))
         enough = dist * (1.0 - options.progress)
         best, chosen = None, None
         columns = candidate_columns(current, residual)
         selections, scores = rank_selections(columns, candidates, dim, options.selections, rng)
         for selection in selections[scores > MIN_SCORE][:options.retries]:
             found = solver(StretchModel(current, selection), residual, low[selection],
-                           options.max_stretch, stop, budget=budget)
+                           high[selection], stop, budget=budget)
             if best is None or found.distance < best.distance:
                 best, chosen = found, selection
             if found.distance <= enough or found.distance <= stop:
@@ -74,7 +76,7 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
         if (options.fallback and (best is None or best.distance > enough)
                 and not budget.exhausted()):
             found = solve_continued(StretchModel(current, candidates), residual,
-                                    low[candidates], options.max_stretch, stop, rng,
+                                    low[candidates], high[candidates], stop, rng,
                                     last_resort=thorough and options.last_resort,
                                     budget=budget)
             if best is None or found.distance < best.distance:

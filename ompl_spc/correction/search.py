@@ -28,7 +28,9 @@ def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
     """Free SPC from randomly stretched copies of the input ``trajectory`` until
     ``accept(plan)`` takes an output; at most ``options.trials`` trials, within the budget."""
     plan = Plan.of(trajectory)
-    low = np.maximum(trajectory.min_stretch(), 1e-3) * (1.0 + 1e-9)
+    low, high = trajectory.stretch_bounds()
+    low = np.maximum(low, 1e-3) * (1.0 + 1e-9)
+    high = np.maximum(low, np.minimum(high, solver.max_stretch))
     every = np.arange(trajectory.n_pieces)
     quick = replace(solver, last_resort=False)
     for trial in range(options.trials):
@@ -36,8 +38,7 @@ def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
             return StageOutcome(plan, trial, Status.BUDGET_EXHAUSTED,
                                 "work or time budget exhausted")
         spread = SPREADS[trial % len(SPREADS)]
-        factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low,
-                          solver.max_stretch)
+        factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low, high)
         outcome = correct_free(plan.stretched(every, factors), residual, tolerance, quick, rng,
                                budget, trajectory)
         if accept(outcome.plan):

@@ -319,9 +319,9 @@ class _Work:
         """One step down the projected gradient, or None when none gains."""
         weights = self.objective.gradient(path)
         jacobian = candidate_columns(path, self.residual)
-        low = np.maximum(path.min_stretch(), MIN_DURATION / np.maximum(path.durations, 1e-300))
-        low = np.minimum(low, 1.0)
-        high = np.full(path.n_pieces, self.options.max_stretch)
+        low, high = path.stretch_bounds()
+        low = np.minimum(np.maximum(low, MIN_DURATION / np.maximum(path.durations, 1e-300)), 1.0)
+        high = np.maximum(np.minimum(high, self.options.max_stretch), 1.0)
         free = (path.durations > MIN_DURATION) & ~((low >= 1.0 - 1e-9) & (weights > 0))
         direction = np.zeros(path.n_pieces)
         for _ in range(ACTIVE_SET_PASSES):
