@@ -40,6 +40,8 @@ DIFFERENCE = 1e-6  # step (scaled coordinates, and in c) of the finite differenc
 RESTORE_STEPS = 12  # chord-Newton steps restoring the end base
 RESTORED = 1e-12  # end base error at which the restoration stops
 BOUND_SHARE = 0.98  # share of the way to a control limit the linear deformation may go
+MAX_MOVE = 4.0  # largest deformation parameter (c - 1: scaled units along the direction)
+BOUND_HALVINGS = 6  # halvings of a bound whose restored deformation is not admissible
 
 
 def _rkmk4(system, z, u, h):
@@ -333,7 +335,28 @@ class GeneralPieces(Pieces):
         lo = 1.0 + BOUND_SHARE * np.minimum(np.nan_to_num(below.max(axis=1), nan=0.0), 0.0)
         hi = 1.0 + BOUND_SHARE * np.maximum(np.nan_to_num(above.min(axis=1), nan=0.0), 0.0)
         still = ~np.any(direction != 0, axis=1)
-        return np.where(still, 1.0, lo), np.where(still, 1.0, hi)
+        lo, hi = np.where(still, 1.0, lo), np.where(still, 1.0, np.minimum(hi, MAX_MOVE))
+        if self.system.m:
+            lo, hi = self._admissible(lo, hi)
+        return lo, hi
+
+    def _admissible(self, lo, hi):
+        """Bounds moved towards 1 until the restored deformation there keeps the controls
+        within their limits and the end base where it was (the restoration is nonlinear)."""
+        n = self.count
+        owner = np.tile(np.arange(n), 2)
+        low, high = self.system.limits.control_bounds()
+        target = np.tile(self._target, (2, 1))
+        c = np.concatenate([lo, hi])
+        for halving in range(BOUND_HALVINGS + 1):
+            p = self._deform(owner, c)
+            error = np.abs(self._evaluate(p, False, owner)[0] - target).max(axis=1, initial=0.0)
+            bad = (np.any(p[:, :-1] < low, axis=1) | np.any(p[:, :-1] > high, axis=1)
+                   | ~(error <= 1e3 * RESTORED))
+            if not np.any(bad):
+                break
+            c = np.where(bad, 1.0 if halving == BOUND_HALVINGS else 1.0 + 0.5 * (c - 1.0), c)
+        return c[:n], c[n:]
 
     def carry(self, new, indices):
         for name in ("scale", "parameters", "_target"):

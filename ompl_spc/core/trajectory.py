@@ -17,6 +17,7 @@ import numpy as np
 from .system import SymmetricSystem
 
 KNOT_TIME = 1e-9  # s: a time this close to a knot is at the knot
+BASE_SAMPLE = 0.02  # s between the states where a general system's base limits are checked
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,15 @@ class Trajectory:
     @property
     def final_base(self):
         return self.base_knots[-1]
+
+    def base_checkpoints(self):
+        """(base states, for each the knot it ends at or the piece it ends in, plus one)
+        where the base limits are checked: the knots in the paper's form (the base is
+        linear inside a piece), states every ``BASE_SAMPLE`` in the general form."""
+        if not self.system.general or not self.system.m:
+            return self.base_knots, np.arange(self.n_pieces + 1)
+        samples = self.sample(BASE_SAMPLE)
+        return samples.base, samples.piece + (np.arange(len(samples.piece)) > 0)
 
     def reintegrated(self) -> Trajectory:
         """The same controls integrated afresh (new sub-step counts, no cached pieces): what

@@ -74,9 +74,10 @@ def _problem(source: Trajectory, fresh: Trajectory, scene, same_curve=True) -> s
         return "negative duration"
     if np.max(np.abs(fresh.start_fibre.matrix() - source.start_fibre.matrix())) > START_SLACK:
         return "start state changed"
-    if same_curve and not same_base_curve(source, fresh):
+    general = fresh.system.general  # windows change the base inside them (the goal checks
+    if same_curve and not general and not same_base_curve(source, fresh):  # their ends)
         return "base-space path changed"
-    if not same_curve and not _base_within_limits(source, fresh):
+    if (not same_curve or general) and not _base_within_limits(source, fresh):
         return "start base changed or base leaves the limits"
     if scene is not None and not scene.trajectory_valid(fresh):
         return "the corrected path collides"
@@ -84,10 +85,10 @@ def _problem(source: Trajectory, fresh: Trajectory, scene, same_curve=True) -> s
 
 
 def _base_within_limits(source: Trajectory, fresh: Trajectory) -> bool:
-    """The same start base, and the base within its limits at every knot (between knots
-    it is a straight line, so within them too)."""
+    """The same start base, and the base within its limits along the path (at every knot in
+    the paper's form: between knots it is a straight line, so within them too)."""
     low, high = fresh.system.limits.base_bounds()
-    knots = fresh.base_knots
+    knots = fresh.base_checkpoints()[0]
     return bool(np.all(np.abs(knots[0] - source.start_base) <= START_SLACK)
                 and np.all(knots >= low - CONTROL_SLACK) and np.all(knots <= high + CONTROL_SLACK))
 

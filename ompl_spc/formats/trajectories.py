@@ -19,7 +19,7 @@ def parse_trajectory(obj, where: str = "trajectory") -> Trajectory:
     checks.require_object(obj, where)
     checks.reject_unknown(obj, TRAJECTORY_FIELDS, where)
     system = parse_system(obj, where)
-    m = system.m
+    k = system.k
     fibre, base = parse_state(system, obj.get("start"), checks.field(where, "start"))
     controls = obj.get("controls")
     durations = obj.get("durations")
@@ -33,26 +33,42 @@ def parse_trajectory(obj, where: str = "trajectory") -> Trajectory:
         raise InputError(at_durations, f"has {len(durations)} entries for {len(controls)} "
                          "controls")
     for i, u in enumerate(controls):
-        if not isinstance(u, list) or len(u) != m or not all(map(checks.is_number, u)):
-            raise InputError(f"{at_controls}[{i}]", f"must be {m} finite numbers [{names}]")
+        if not isinstance(u, list) or len(u) != k or not all(map(checks.is_number, u)):
+            raise InputError(f"{at_controls}[{i}]", f"must be {k} finite numbers [{names}]")
     for i, d in enumerate(durations):
         checks.finite(d, f"{at_durations}[{i}]", minimum=0)
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
-        base_knots = base + np.concatenate([np.zeros((1, m)), np.cumsum(
-            np.array(controls, dtype=float).reshape(-1, m)
-            * np.array(durations, dtype=float)[:, None], axis=0)])
-    if not np.all(np.isfinite(base_knots)):
-        i = int(np.argmin(np.all(np.isfinite(base_knots[1:]), axis=1)))
+    controls = np.array(controls, dtype=float).reshape(len(durations), k)
+    durations = np.array(durations, dtype=float)
+    if not system.general:  # a long piece must not overflow the base (before integrating)
+        with np.errstate(over="ignore", invalid="ignore"):
+            base_knots = base + np.cumsum(controls * durations[:, None], axis=0)
+        if not np.all(np.isfinite(base_knots)):
+            i = int(np.argmin(np.all(np.isfinite(base_knots), axis=1)))
+            raise InputError(f"{at_durations}[{i}]", "the base overflows on this piece")
+    elif system.m and durations.sum() * _fastest(system) > MAX_SUBSTEPS * 0.1:
+        raise InputError(at_durations, f"too long to integrate: {durations.sum():.6g} s")
+    with np.errstate(over="ignore", invalid="ignore"):
+        trajectory = Trajectory.create(system, fibre, base, controls, durations)
+    if not np.all(np.isfinite(trajectory.base_knots)):
+        i = int(np.argmin(np.all(np.isfinite(trajectory.base_knots[1:]), axis=1)))
         raise InputError(f"{at_durations}[{i}]", "the base overflows on this piece")
-    trajectory = Trajectory.create(system, fibre, base,
-                                   np.array(controls, dtype=float).reshape(-1, m),
-                                   np.array(durations, dtype=float))
     if trajectory.substeps.sum() > MAX_SUBSTEPS:
         i = int(np.argmax(trajectory.substeps))
         raise InputError(f"{at_durations}[{i}]",
                          f"too long to integrate: {int(trajectory.substeps.sum())} sub-steps "
                          f"in all (at most {MAX_SUBSTEPS})")
     return trajectory
+
+
+def _fastest(system):
+    """A rough bound on a general system's sub-steps per second (from its limits' corners)."""
+    from ..core.general import STEP_AMOUNT
+
+    low, high = system.limits.control_bounds()
+    zlow, zhigh = system.limits.base_bounds()
+    u = np.stack([np.clip(low, -1e3, 1e3), np.clip(high, -1e3, 1e3)])
+    z = np.stack([np.clip(zlow, -1e3, 1e3), np.clip(zhigh, -1e3, 1e3)])
+    return float(np.abs(system.rate(z, u)).sum(-1).max()) / STEP_AMOUNT + 1.0
 
 
 def check_limits(trajectory: Trajectory, where="trajectory"):
@@ -69,10 +85,10 @@ def check_limits(trajectory: Trajectory, where="trajectory"):
         raise InputError(f"{where}.controls[{i}]",
                          f"{trajectory.controls[i].tolist()} outside the limits {ranges}")
     low, high = limits.base_bounds()
-    knots = trajectory.base_knots  # the base is linear inside a piece: its ends suffice
+    knots, piece = trajectory.base_checkpoints()
     bad = np.nonzero(np.any((knots < low - LIMIT_SLACK) | (knots > high + LIMIT_SLACK), axis=1))[0]
     if bad.size:
-        i = int(bad[0])
+        i = int(piece[bad[0]])
         field = f"{where}.start" if i == 0 else f"{where}.controls[{i - 1}]"
         ranges = ", ".join(f"{n} in {list(limits[n])}" for n in system.base)
         raise InputError(field, f"takes the base ({', '.join(system.base)}) to "
