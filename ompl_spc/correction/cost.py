@@ -57,9 +57,12 @@ class Objective:
 
     def gradient(self, trajectory: Trajectory) -> np.ndarray:
         """d cost / d (stretch factor of each piece) at c = 1."""
+        every = np.arange(trajectory.n_pieces)
+        if self.function is None and trajectory.system.general:  # pieces change alone
+            bumped = trajectory.stretched(every, np.full(len(every), 1.0 + DIFFERENCE_STEP))
+            return (self.piece_costs(bumped) - self.piece_costs(trajectory)) / DIFFERENCE_STEP
         if self.function is None:
             return self.piece_costs(trajectory)
-        every = np.arange(trajectory.n_pieces)
         here = self.cost(trajectory)
         out = np.empty(trajectory.n_pieces)
         for i in every:
@@ -72,12 +75,18 @@ def piece_lengths(system, base0, controls, durations, step=LENGTH_STEP) -> np.nd
     """Distance the body origin travels in each piece: composite 3-point Gauss-Legendre on
     intervals of at most ``step`` s (the speed |linear velocity| is smooth but for kinks
     where it passes 0: at ``LENGTH_STEP`` an interval's error there is below 1e-4 m)."""
-    base0 = np.asarray(base0, dtype=float).reshape(-1, system.m)
-    controls = np.asarray(controls, dtype=float).reshape(-1, system.m)
     durations = np.asarray(durations, dtype=float).reshape(-1)
+    base0 = np.asarray(base0, dtype=float).reshape(durations.size, system.m)
+    controls = np.asarray(controls, dtype=float).reshape(durations.size, system.k)
     if not durations.size:
         return np.zeros(0)
     group = system.group
+    if system.general:  # Simpson's rule on the twist sampled along the integrated base
+        xi, spacing = system.probes(base0, controls, durations)
+        speed = np.linalg.norm(xi[..., group.linear], axis=-1)
+        weights = np.ones(speed.shape[-1])
+        weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
+        return spacing / 3.0 * (speed @ weights)
     counts = np.maximum(1, np.ceil(durations / step - 1e-9)).astype(np.int64)
     piece = np.repeat(np.arange(durations.size), counts)
     index = np.arange(piece.size) - np.repeat(np.cumsum(counts) - counts, counts)

@@ -52,6 +52,9 @@ class Reference:
             self.original_times = np.asarray(original_times, dtype=float)
             return
         original_times = original.knot_times
+        if trajectory.system.general and trajectory.n_pieces == original.n_pieces:
+            self.original_times = original_times  # deformed pieces: piece by piece
+            return
         if trajectory.n_pieces == original.n_pieces:
             with np.errstate(divide="ignore", invalid="ignore"):
                 ratio = np.where(trajectory.durations > 0,
@@ -67,7 +70,11 @@ class Reference:
 
 
 def _arclength(trajectory: Trajectory):
-    steps = np.linalg.norm(np.diff(trajectory.base_knots, axis=0), axis=1)
+    """Along the base path (the position's path in the general form, where the base may be
+    empty or follow the motion)."""
+    knots = np.real(trajectory.knots.translation) if trajectory.system.general \
+        else trajectory.base_knots
+    steps = np.linalg.norm(np.diff(knots, axis=0), axis=1)
     return np.concatenate([[0.0], np.cumsum(steps)])
 
 

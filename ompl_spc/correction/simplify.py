@@ -413,8 +413,11 @@ def shortcut_candidates(path: Trajectory, cost: float, goal: Goal, objective: Ob
     replaces), a transition to the base at t2.  Its end error is where the moved rest
     ends against the goal; its score is the cost it saves less that error times ``price``
     times the path's cost per unit of motion (what a correction will roughly have to
-    add)."""
+    add).  The general form has no ramps between bases: its paths are simplified by their
+    deformations alone (none here)."""
     system, group = path.system, path.group
+    if system.general:
+        return []
     samples = path.sample(max(0.2, path.duration / 150))
     times, count = samples.times, len(samples.times)
     if count < 3:
@@ -517,7 +520,8 @@ def _motion(path: Trajectory) -> float:
     per radian turned (a piece's share linear in its duration, sampled like a length)."""
     group = path.group
     samples = path.sample(0.1)
-    twist = path.system.twist(samples.base)
+    twist = path.system.twist(samples.base, path.controls[samples.piece]) \
+        if path.system.general else path.system.twist(samples.base)
     speed = np.linalg.norm(twist[:, group.linear], axis=-1) \
         + ORIENTATION_WEIGHT * np.linalg.norm(twist[:, group.angular], axis=-1)
     dt = np.diff(samples.times)
