@@ -6,7 +6,13 @@ Runs the command line on a JSON Lines file of trajectories (default: the example
 the test suite's reference (scipy DOP853, rtol 1e-12, on the SPEC equations, piece by
 piece).  Prints the worst position, orientation and base errors per system.
 
-    python benchmarks/accuracy.py [FILE.jsonl]
+    python benchmarks/accuracy.py [FILE.jsonl] [--general N]
+
+Then the general systems of SPEC section 6 (kinematic car, unicycle, car with trailer,
+planar quadrotor; ``benchmarks/general_systems.py``): N random trajectories each (default 5)
+of at least 10 units of travel, integrated by ``Trajectory`` and by ``ompl-spc simulate``,
+against DOP853 (rtol = atol = 1e-12) on the full state (x, y, theta or position, and the
+base), the errors at the piece boundaries scaled to 10 units of travel; floor 1e-7.
 """
 
 from __future__ import annotations
@@ -26,6 +32,9 @@ from ompl_spc.bridge.problem import load_problem  # noqa: E402
 from ompl_spc.bridge.spaces import fibre_base_to_state, state_to_fibre_base  # noqa: E402
 from ompl_spc.formats import parse_state, parse_trajectory, state_json  # noqa: E402
 from tests.test_integration import reference_knots  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+import general_systems  # noqa: E402
 
 EXAMPLES = ROOT / "examples"
 
@@ -68,8 +77,64 @@ def propagated(trajectory):
     return fibres, np.array(bases)
 
 
+GENERAL_FLOOR = 1e-7  # per 10 units of travel
+
+
+def general_accuracy(count=5, seed=0):
+    """The general systems against DOP853 on the full state; returns the worst scaled
+    errors per system {label: (position, angle, base)} and prints them."""
+    import tempfile
+
+    from ompl_spc.formats import trajectory_json
+
+    print(f"\ngeneral systems (SPEC section 6): {count} random trajectories each, worst "
+          "error at any piece boundary per 10 units of travel, against DOP853 "
+          "(rtol = atol = 1e-12) on the full state")
+    print(f"{'system':17s} {'path':18s} {'travel':>7s} {'position m':>11s} {'angle rad':>11s} "
+          f"{'base':>11s}")
+    table = {}
+    env = {**__import__("os").environ, "PYTHONPATH": str(general_systems.CUSTOM)}
+    for label in general_systems.GENERAL:
+        system = general_systems.system(label)
+        rng = np.random.default_rng([seed, general_systems.GENERAL.index(label)])
+        rows = {"Trajectory": [], "ompl-spc simulate": []}
+        travels = []
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "trajectories.jsonl"
+            trajectories = [general_systems.travelling(system, rng) for _ in range(count)]
+            path.write_text("".join(json.dumps(trajectory_json(t)) + "\n"
+                                    for t in trajectories))
+            out = subprocess.run([sys.executable, "-m", "ompl_spc", "simulate", str(path)],
+                                 capture_output=True, text=True, check=True, env=env).stdout
+        for trajectory, line in zip(trajectories, out.splitlines(), strict=True):
+            reference, travel = general_systems.reference_knots(trajectory)
+            scale = 10.0 / travel
+            travels.append(travel)
+            ours = general_systems.trajectory_states(trajectory)
+            rows["Trajectory"].append(np.array(general_systems.state_errors(
+                system, ours, reference)) * scale)
+            states = [parse_state(system, s, "state") for s in json.loads(line)["states"]]
+            cli = np.array([np.concatenate([general_systems._coordinates(f), b])
+                            for f, b in states])
+            rows["ompl-spc simulate"].append(np.array(general_systems.state_errors(
+                system, cli, reference)) * scale)
+        for kind, errors in rows.items():
+            p, o, b = np.max(errors, axis=0)
+            table[(label, kind)] = (p, o, b)
+            flag = "" if max(p, o, b) <= GENERAL_FLOOR else "  ABOVE FLOOR"
+            print(f"{label:17s} {kind:18s} {np.mean(travels):7.1f} {p:11.2e} {o:11.2e} "
+                  f"{b:11.2e}{flag}")
+    return table
+
+
 def main(argv=None):
-    path = Path((argv or sys.argv[1:] or [EXAMPLES / "simulate.jsonl"])[0])
+    argv = list(sys.argv[1:] if argv is None else argv)
+    count = 5
+    if "--general" in argv:
+        at = argv.index("--general")
+        count = int(argv[at + 1])
+        del argv[at:at + 2]
+    path = Path((argv or [EXAMPLES / "simulate.jsonl"])[0])
     records = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     cli_states = command_line_states(path)
     table = defaultdict(lambda: np.zeros((2, 3)))
@@ -91,6 +156,7 @@ def main(argv=None):
     for name, rows in table.items():
         for label, (p, o, b) in zip(("ompl-spc simulate", "OMPL propagator"), rows):
             print(f"{name:8s} {label:22s} {p:11.2e} {o:11.2e} {b:11.2e}")
+    general_accuracy(count)
 
 
 if __name__ == "__main__":

@@ -35,7 +35,8 @@ def shooting_baseline(trajectory, goal, tolerance):
     """Least squares over all stretch factors, full re-integration per evaluation."""
     start = time.perf_counter()
     error = GoalResidual.of(goal)
-    low = np.maximum(trajectory.min_stretch(), 1e-3)
+    low, high = trajectory.stretch_bounds()
+    low, high = np.maximum(low, 1e-3), np.minimum(high, 10.0)
 
     def simulate(c):
         return Trajectory.create(trajectory.system, trajectory.start_fibre,
@@ -45,9 +46,9 @@ def shooting_baseline(trajectory, goal, tolerance):
     def residual(c):
         return error.residual(simulate(c).final_fibre.matrix())
 
-    x0 = np.clip(np.ones(trajectory.n_pieces), low * 1.0001, 10.0)
-    fit = least_squares(residual, x0, bounds=(low, 10.0), method="trf", xtol=1e-12,
-                        ftol=1e-12, gtol=1e-12, max_nfev=200)
+    x0 = np.clip(np.ones(trajectory.n_pieces), low * 1.0001, high)
+    fit = least_squares(residual, x0, bounds=(low, np.maximum(high, low * 1.0002)),
+                        method="trf", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=200)
     ok = verify(trajectory, simulate(fit.x), goal, tolerance).ok
     return ok, time.perf_counter() - start
 

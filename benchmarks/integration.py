@@ -30,7 +30,6 @@ import time
 import numpy as np
 
 from ompl_spc.app.generate import random_trajectory, system_by_name
-from ompl_spc.core.lie import SE2
 from ompl_spc.core.trajectory import StretchModel, Trajectory
 
 SYSTEMS = ("car", "segway", "needle")
@@ -52,11 +51,12 @@ def median_time(function, arguments):
 def draw_stretches(trajectory, rng, repeat):
     """Per repetition: (indices, factors) of 3 distinct pieces, within the control limits."""
     draws = []
-    minimum = trajectory.min_stretch()
+    minimum, maximum = trajectory.stretch_bounds()
     for _ in range(repeat):
         indices = rng.choice(trajectory.n_pieces, size=STRETCHED, replace=False)
         low = np.maximum(0.8, minimum[indices])
-        draws.append((indices, rng.uniform(low, np.maximum(low, 1.25))))
+        high = np.minimum(1.25, maximum[indices])
+        draws.append((indices, rng.uniform(low, np.maximum(low, high))))
     return draws
 
 
@@ -99,8 +99,6 @@ def benchmark(name, pieces, repeat, seed):
     trajectory = random_trajectory(system, rng, pieces=pieces, duration=(0.05, 1.2))
     # the caches are the point of (c) and (d): build them once, outside the timing
     trajectory.knots, trajectory.prepared, trajectory.knot_matrices  # noqa: B018
-    if system.group is SE2:
-        trajectory.planar_knots  # noqa: B018
     draws = draw_stretches(trajectory, rng, repeat)
     slow_draws = draws[:max(3, repeat // 5)] if pieces > 100 else draws
 
