@@ -7,7 +7,7 @@ from ompl import base as ob
 from ompl import util as ou
 
 from ..core.goal import Goal, GoalErrors
-from .spaces import fibre_base_to_state, fibre_floats
+from .spaces import base_part, fibre_base_to_state, fibre_floats
 
 
 class GoalRegion(ob.GoalSampleableRegion):
@@ -28,8 +28,9 @@ class GoalRegion(ob.GoalSampleableRegion):
 
     def errors(self, state) -> GoalErrors:
         position, rotation = fibre_floats(self.system, state)
-        base = state[1]
-        return self.goal.errors_at(position, rotation, [base[i] for i in range(self.system.m)])
+        base = base_part(self.system, state)
+        values = [base[i] for i in range(self.system.m)] if base is not None else ()
+        return self.goal.errors_at(position, rotation, values)
 
     def distanceGoal(self, state):
         return self.errors(state).worst

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from ompl import base as ob
 
-from ..core.base_control import base_grid
+from ..core.base_control import twist_samples
 from ..core.errors import InputError
 from ..correction.cost import NAMES
 from .spaces import state_to_fibre_base, trajectory_to_path
@@ -35,7 +35,9 @@ class DurationObjective(ob.OptimizationObjective):
     def __init__(self, si):
         super().__init__(si)
         self.system = si.system
-        twist = self.system.twist(base_grid(self.system.limits, SPEED_PROBES))
+        # over a grid of base values (and of controls, with the limits' corners, in the
+        # general form)
+        twist = twist_samples(self.system, SPEED_PROBES, SPEED_PROBES)
         self.top_speed = float(np.max(np.linalg.norm(twist[:, self.system.group.linear],
                                                      axis=-1), initial=0.0))
 

@@ -22,7 +22,7 @@ from ompl import util as ou
 
 from ..core import checks
 from ..core.base_control import base_grid as grid_of_bases
-from ..core.base_control import transition
+from ..core.base_control import base_path_within, reach_base, transition
 from ..core.errors import InputError
 from ..core.goal import Goal
 from ..core.trajectory import Trajectory
@@ -35,6 +35,7 @@ from ..correction import (
     simplify,
 )
 from ..correction.cost import objective_of as cost_objective
+from .general_extend import GeneralLibrary
 from .objectives import problem_objective
 from .sampling import Sampler
 from .space_information import checked_system_of
@@ -47,6 +48,8 @@ FAILURE_PENALTY = 0.5  # metres added to a node's distances per failed extension
 TRUNCATION_BACKOFF = 0.3  # s kept clear before the collision of a truncated extension
 MIN_TRUNCATED = 0.3  # s, shortest truncated extension worth a node
 MAX_LIBRARY_STARTS = 125  # initial base values of the Extend library, at most
+GENERAL_PATHS = 4  # the general form's library: this many times ``library_paths`` paths
+# (from one start, where section 5's has a grid of them)
 
 
 @dataclass(frozen=True)
@@ -261,8 +264,14 @@ class RRTCorrect(ob.Planner):
         super().setup()
         if getattr(self, "library", None) is None:
             rng = self._generator(0)
-            self.library = Library.build(self.system, rng, self.library_grid, self.library_paths,
-                                         self.library_pieces, self.piece_duration)
+            if self.system.general:
+                self.library = GeneralLibrary.build(self.system, rng, GENERAL_PATHS
+                                                    * self.library_paths,
+                                                    self.library_pieces, self.piece_duration)
+            else:
+                self.library = Library.build(self.system, rng, self.library_grid,
+                                             self.library_paths, self.library_pieces,
+                                             self.piece_duration)
 
     def solve(self, ptc):
         system = self.system
@@ -278,7 +287,7 @@ class RRTCorrect(ob.Planner):
         if getattr(self, "library", None) is None:
             self.setup()
         if not self.nodes:
-            root = Trajectory.create(system, start_fibre, start_base, np.zeros((0, system.m)),
+            root = Trajectory.create(system, start_fibre, start_base, np.zeros((0, system.k)),
                                      np.zeros(0))
             self._add(root, -1)
         best = self._best(target)
@@ -336,7 +345,7 @@ class RRTCorrect(ob.Planner):
         position, orientation = trajectory.final_fibre.features()
         values = (np.ravel(position), np.ravel(orientation),
                   _direction_of_travel(self.system, trajectory.final_fibre,
-                                       trajectory.final_base), 0.0)
+                                       trajectory.final_base, _last_control(trajectory)), 0.0)
         n = len(self.nodes)
         if self._positions is None or n > len(self._positions):  # grow by doubling
             size = max(64, 2 * n)
@@ -388,7 +397,10 @@ class RRTCorrect(ob.Planner):
         nearest when it collides (``EXTENSION_TRIES`` in all); for the goal a last
         transition piece to the goal's base.  When every try collides, the nearest one up
         to ``TRUNCATION_BACKOFF`` before its collision (``truncated``), if that leaves at
-        least ``MIN_TRUNCATED`` s; else None."""
+        least ``MIN_TRUNCATED`` s; else None.  A system of the general form takes its
+        library paths from the node's own end base (``general_extend``)."""
+        if self.system.general:
+            return self._extend_general(node, towards, end_goal)
         path = self.nodes[node]
         lib = self.library
         g = lib.nearest_start(path.final_base)
@@ -418,6 +430,50 @@ class RRTCorrect(ob.Planner):
         if keep >= MIN_TRUNCATED:
             return Extension(_joined(path, nearest.prefix(keep)), True)
         return None
+
+    def _extend_general(self, node, towards: Goal, end_goal) -> Extension | None:
+        """``_extend`` for the general form: the library's control sequences run from the
+        node's end state (base integrated, paths leaving the base limits dropped), ranked
+        by how near ``towards`` they end; for the goal, pieces that bring the base to the
+        goal's (``base_control.reach_base``)."""
+        system, lib = self.system, self.library
+        path = self.nodes[node]
+        ends, _, within = lib.from_base(system, path.final_base)
+        distance = pose_distance(*path.final_fibre.compose(ends).features(), towards)
+        ranked = np.argsort(np.where(within, distance, np.inf))
+        nearest = None
+        for choice in ranked[:EXTENSION_TRIES]:
+            if not within[choice]:
+                break
+            new = Trajectory.create(system, path.final_fibre, path.final_base,
+                                    lib.controls[choice], lib.durations[choice])
+            if end_goal is not None and end_goal.fixes_base and system.m:
+                reach = reach_base(system, new.final_base, end_goal.base_from(new.final_base),
+                                   self._reach_rng, lib.unit)
+                if reach is None:
+                    continue
+                new = Trajectory.create(system, path.final_fibre, path.final_base,
+                                        np.concatenate([new.controls, reach[0]]),
+                                        np.concatenate([new.durations, reach[1]]))
+            if not base_path_within(new):
+                continue
+            nearest = new if nearest is None else nearest
+            if self.scene is None or self.scene.trajectory_valid(new):
+                return Extension(_joined(path, new), False)
+        if nearest is None:
+            return None
+        hit = self.scene.first_collision(nearest)  # all collide: keep the nearest's free start
+        keep = hit - min(TRUNCATION_BACKOFF, 0.5 * hit)
+        if keep >= MIN_TRUNCATED:
+            return Extension(_joined(path, nearest.prefix(keep)), True)
+        return None
+
+    @property
+    def _reach_rng(self):
+        """The random numbers of ``reach_base``'s guesses (one stream of the planner's)."""
+        if getattr(self, "_reach_generator", None) is None:
+            self._reach_generator = self._generator(3)
+        return self._reach_generator
 
     def _extend_correct(self, node, towards: Goal, end_goal, tolerance, rng, stop=None):
         """Algorithm 5: extend, then SPC with obstacles towards ``towards`` (the extended path
@@ -547,10 +603,22 @@ def _joined(path, new):
                              joined.controls, joined.durations)
 
 
-def _direction_of_travel(system, fibre, base, still=0.05):
+def _last_control(trajectory):
+    """The control of a trajectory's last piece (None without pieces)."""
+    return trajectory.controls[-1] if trajectory.n_pieces else None
+
+
+def _direction_of_travel(system, fibre, base, control=None, still=0.05):
     """Unit vector of the robot's motion in the world (its body origin's velocity), zero
-    when it stands (speed below ``still``)."""
-    velocity = np.real(np.ravel(fibre.world_velocity(system.twist(base))))
+    when it stands (speed below ``still``).  The general form's twist needs the control:
+    ``control`` (the piece the robot is in), zero when there is none."""
+    if system.general:
+        if control is None:
+            return np.zeros(system.group.position_dim)
+        twist = system.twist(base, control)
+    else:
+        twist = system.twist(base)
+    velocity = np.real(np.ravel(fibre.world_velocity(twist)))
     speed = np.linalg.norm(velocity)
     return velocity / speed if speed >= still else np.zeros_like(velocity)
 

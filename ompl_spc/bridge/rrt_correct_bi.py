@@ -27,14 +27,16 @@ import numpy as np
 from ompl import base as ob
 
 from ..core import checks
-from ..core.base_control import transition
+from ..core.base_control import base_path_within, transition
 from ..core.goal import Goal
 from ..core.scene import Scene, Shape
 from ..core.trajectory import Trajectory
 from ..correction.budget import DEFAULT_ITERATIONS
+from .general_extend import GeneralLibrary
 from .rrt_correct import (
     EXTENSION_TRIES,
     FAILURE_PENALTY,
+    GENERAL_PATHS,
     HEADING_WEIGHT,
     ORIENTATION_WEIGHT,
     RRTCorrect,
@@ -102,12 +104,12 @@ class _Nodes:
     def __len__(self):
         return len(self.paths)
 
-    def add(self, path, parent, fibre, base, system):
+    def add(self, path, parent, fibre, base, system, control=None):
         self.paths.append(path)
         self.parents.append(parent)
         position, orientation = fibre.features()
         values = (np.ravel(position), np.ravel(orientation),
-                  _direction_of_travel(system, fibre, base), 0.0)
+                  _direction_of_travel(system, fibre, base, control), 0.0)
         n = len(self.paths)
         if self._arrays is None or n > len(self._arrays[0]):
             grown = [np.zeros((max(64, 2 * n),) + np.shape(v)) for v in values]
@@ -207,9 +209,14 @@ class RRTCorrectBi(RRTCorrect):
         """Builds both Extend libraries once."""
         super().setup()
         if getattr(self, "backward_library", None) is None:
-            self.backward_library = BackwardLibrary.build(
-                self.system, self._generator(2), self.library_grid, self.library_paths,
-                self.library_pieces, self.piece_duration)
+            if self.system.general:
+                self.backward_library = GeneralLibrary.build(
+                    self.system, self._generator(2), GENERAL_PATHS * self.library_paths,
+                    self.library_pieces, self.piece_duration)
+            else:
+                self.backward_library = BackwardLibrary.build(
+                    self.system, self._generator(2), self.library_grid, self.library_paths,
+                    self.library_pieces, self.piece_duration)
 
     def solve(self, ptc):
         system = self.system
@@ -226,10 +233,10 @@ class RRTCorrectBi(RRTCorrect):
             self.setup()
         if not self.nodes:
             self._add_forward(Trajectory.create(system, start_fibre, start_base,
-                                                np.zeros((0, system.m)), np.zeros(0)), -1)
+                                                np.zeros((0, system.k)), np.zeros(0)), -1)
         if not len(self._backward):
             for fibre, base in self._roots(target, rng):
-                self._add_backward(Trajectory.create(system, fibre, base, np.zeros((0, system.m)),
+                self._add_backward(Trajectory.create(system, fibre, base, np.zeros((0, system.k)),
                                                      np.zeros(0)), -1)
         anytime = self._anytime(pdef, target, tolerance)
         solution = None
@@ -283,7 +290,8 @@ class RRTCorrectBi(RRTCorrect):
         return self._new_pairs(len(self.nodes) - 1, None)
 
     def _add_backward(self, path, parent):
-        self._backward.add(path, parent, path.start_fibre, path.start_base, self.system)
+        self._backward.add(path, parent, path.start_fibre, path.start_base, self.system,
+                           path.controls[0] if path.n_pieces else None)
         return self._new_pairs(None, len(self._backward) - 1)
 
     def _grow(self, forward, tolerance, rng, ptc):
@@ -330,7 +338,10 @@ class RRTCorrectBi(RRTCorrect):
         the anchor nearest the node's base, a transition piece to that base, then the node's
         path, placed so that it ends at the node's state.  The library paths are tried
         nearest first (their starts to ``towards``) until one is free (``EXTENSION_TRIES``
-        in all); None when all collide."""
+        in all); None when all collide.  A system of the general form runs its library
+        backwards from the node's start base (``_extend_backward_general``)."""
+        if self.system.general:
+            return self._extend_backward_general(node, towards)
         system, lib = self.system, self.backward_library
         after = self._backward.paths[node]
         a = lib.nearest_anchor(after.start_base)
@@ -345,6 +356,30 @@ class RRTCorrectBi(RRTCorrect):
             new = Trajectory.create(system, starts[choice], lib.start_base[a, choice],
                                     np.concatenate([lib.controls[a, choice], ctrl[None]]),
                                     np.concatenate([lib.durations[a, choice], dur[None]]))
+            if self.scene is None or self.scene.trajectory_valid(new):
+                return _joined(new, after)
+        return None
+
+    def _extend_backward_general(self, node, towards: Goal):
+        """``_extend_backward`` for the general form: each library path is run backwards in
+        time from the node's start base (its start base z0), forwards from z0 for its
+        transform T, and placed to start at g T^-1 (g the node's start fibre); tried
+        nearest first, those whose base leaves the limits skipped."""
+        system, lib = self.system, self.backward_library
+        after = self._backward.paths[node]
+        start_base, within = lib.backward_from(system, after.start_base)
+        transforms, _, forward_within = lib.from_base(system, start_base)
+        within &= forward_within
+        starts = after.start_fibre.compose(transforms.inverse())
+        distance = pose_distance(*starts.features(), towards)
+        ranked = np.argsort(np.where(within, distance, np.inf))
+        for choice in ranked[:EXTENSION_TRIES]:
+            if not within[choice]:
+                break
+            new = Trajectory.create(system, starts[choice], start_base[choice],
+                                    lib.controls[choice], lib.durations[choice])
+            if not base_path_within(new):
+                continue
             if self.scene is None or self.scene.trajectory_valid(new):
                 return _joined(new, after)
         return None

@@ -2,9 +2,13 @@
 
 The state space is compound (SPEC section 4): component 0 the fibre, in the OMPL space of
 its group (``SE2StateSpace``, ``SE3StateSpace``, ``SO3StateSpace`` or
-``RealVectorStateSpace(n)``), component 1 a ``RealVectorStateSpace(m)`` for the base.
-Controls live in an m-dimensional ``RealVectorControlSpace``.  One small adapter class
-per group (``FIBRE_SPACES``) knows its OMPL space; nothing else here depends on the group.
+``RealVectorStateSpace(n)``), component 1 a ``RealVectorStateSpace(m)`` for the base.  A
+system without a base (first order, SPEC section 6: the kinematic car, the unicycle) has
+the fibre space alone as its state space, no zero-dimensional component: every reader and
+writer here takes both layouts (``fibre_part``, ``base_part``).  Controls live in a
+k-dimensional ``RealVectorControlSpace`` (k = m in the paper's form).  One small adapter
+class per group (``FIBRE_SPACES``) knows its OMPL space; nothing else here depends on the
+group.
 """
 
 from __future__ import annotations
@@ -202,9 +206,10 @@ class FibreProjection(ob.ProjectionEvaluator):
     """The fibre's position (or, for SO(3), its rotation vector): the grid KPIECE1 and EST
     need."""
 
-    def __init__(self, space, adapter, low, high):
+    def __init__(self, space, adapter, low, high, compound=True):
         super().__init__(space)
         self._adapter = adapter
+        self._compound = compound
         if adapter.projection_bounds is not None:
             low, high = adapter.projection_bounds
         # cell sizes are inferred from these bounds (extent / 20): cap the cells at 1 m
@@ -215,14 +220,19 @@ class FibreProjection(ob.ProjectionEvaluator):
         return self._adapter.projection_dim
 
     def project(self, state, projection):
-        self._adapter.project(state[0], projection)
+        self._adapter.project(state[0] if self._compound else state, projection)
 
 
 def make_state_space(system, low, high):
     """Compound space (fibre, base): positions sampled within [low, high], the base within
     the system's limits; weights ``FIBRE_WEIGHT`` and ``BASE_WEIGHT``; the default
-    projection is ``FibreProjection`` (C++ keeps it alive)."""
+    projection is ``FibreProjection`` (C++ keeps it alive).  Without a base, the fibre's
+    space alone."""
     adapter = fibre_space(system)
+    if not system.m:
+        space = adapter.make(low, high)
+        space.registerDefaultProjection(FibreProjection(space, adapter, low, high, False))
+        return space
     base = ob.RealVectorStateSpace(system.m)
     base.setBounds(real_bounds(*system.limits.base_bounds()))
     space = ob.CompoundStateSpace()
@@ -233,41 +243,56 @@ def make_state_space(system, low, high):
 
 
 def make_control_space(system, state_space):
-    """m-dimensional control space bounded by the system's limits."""
-    controls = oc.RealVectorControlSpace(state_space, system.m)
+    """k-dimensional control space bounded by the system's limits (which need not contain 0
+    in the general form)."""
+    controls = oc.RealVectorControlSpace(state_space, system.k)
     controls.setBounds(real_bounds(*system.limits.control_bounds(), widen=False))
     return controls
 
 
 # --- states --------------------------------------------------------------------------------
+def fibre_part(system, state):
+    """The fibre component of an OMPL state (the state itself without a base)."""
+    return state[0] if system.m else state
+
+
+def base_part(system, state):
+    """The base component of an OMPL state (None without a base)."""
+    return state[1] if system.m else None
+
+
 def fibre_floats(system, state):
     """(position tuple, rotation tuple) of an OMPL state's fibre, as the group's ``floats``."""
-    return fibre_space(system).floats(state[0])
+    return fibre_space(system).floats(fibre_part(system, state))
 
 
 def base_values(system, state) -> np.ndarray:
+    if not system.m:
+        return np.zeros(0)
     base = state[1]
     return np.array([base[i] for i in range(system.m)])
 
 
 def state_to_fibre_base(system, state):
-    """(fibre element, base array) of an OMPL compound state."""
+    """(fibre element, base array) of an OMPL state (compound, or the fibre alone)."""
     adapter = fibre_space(system)
-    return adapter.element(*adapter.floats(state[0])), base_values(system, state)
+    return (adapter.element(*adapter.floats(fibre_part(system, state))),
+            base_values(system, state))
 
 
 def fibre_base_to_state(system, fibre, base, state):
     """Write a single fibre element and base into an allocated OMPL state."""
-    fibre_space(system).write(fibre, state[0])
-    out = state[1]
-    for i, value in enumerate(np.reshape(base, system.m).tolist()):
-        out[i] = float(value)
+    fibre_space(system).write(fibre, fibre_part(system, state))
+    if system.m:
+        out = state[1]
+        for i, value in enumerate(np.reshape(base, system.m).tolist()):
+            out[i] = float(value)
     return state
 
 
 def control_values(system, control):
-    """The controls of an OMPL control, as an array (m,)."""
-    return np.array([control[i] for i in range(system.m)])
+    """The controls of an OMPL control, as an array (k,)."""
+    return np.array([control[i] for i in range(system.k)])
 
 
 # --- paths ---------------------------------------------------------------------------------
@@ -278,7 +303,7 @@ def path_to_trajectory(system, path) -> Trajectory:
     """
     fibre, base = state_to_fibre_base(system, path.getState(0))
     controls = [control_values(system, c) for c in path.getControls()]
-    return Trajectory.create(system, fibre, base, np.reshape(controls, (-1, system.m)),
+    return Trajectory.create(system, fibre, base, np.reshape(controls, (-1, system.k)),
                              np.array(path.getControlDurations(), dtype=float))
 
 

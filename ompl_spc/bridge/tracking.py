@@ -1,8 +1,12 @@
 """SPC as a feedback controller (paper section 7, Fig. 11): closed-loop tracking.
 
 The base (v, omega) follows the plan closed loop (``BaseTracker``); the pose follows open
-loop.  Every ``period`` the rest of the plan is corrected from the measured pose by SPC
-with obstacles, with the original plan kept as the reference path of Algorithm 2 (its
+loop.  A system of the general form (SPEC section 6: the unicycle, the kinematic car, a
+trailer) is driven by the plan's own controls (they are not the base's rates, so there is
+no ramp of the base to follow), and SPC's corrections are its whole feedback.
+
+Every ``period`` the rest of the plan is corrected from the measured pose by SPC with
+obstacles, with the original plan kept as the reference path of Algorithm 2 (its
 pieces followed exactly across corrections: ``CorrectionResult.sources``), so errors do
 not add up and obstacles stay avoided; corrected paths keep ``clearance`` from obstacles
 for the drift between cycles.  Corrections integrate the model the tracker estimates
@@ -33,7 +37,7 @@ from ..core.goal import Goal, GoalErrors
 from ..core.lie import stack
 from ..core.simulation import Disturbance, Simulation
 from ..core.trajectory import Trajectory
-from ..correction import CorrectionOptions, SearchOptions, Status, correct
+from ..correction import CorrectionOptions, SearchOptions, SolverOptions, Status, correct
 from .planners import plan as plan_with
 from .problem import Problem
 
@@ -202,9 +206,12 @@ class Tracker:
         plan = self.plan
         index = min(int(np.searchsorted(plan.knot_times[1:], self.plan_time, side="right")),
                     plan.n_pieces - 1)
-        base = plan.base_knots[index] + plan.controls[index] * (self.plan_time
-                                                                - plan.knot_times[index])
-        out = self.base_loop.controls(base, plan.controls[index], measured_base, dt)
+        if self.problem.system.general:  # the controls are not the base's rates: the plan's
+            out = plan.controls[index].copy()  # own, the pose's feedback SPC's alone
+        else:
+            base = plan.base_knots[index] + plan.controls[index] * (self.plan_time
+                                                                    - plan.knot_times[index])
+            out = self.base_loop.controls(base, plan.controls[index], measured_base, dt)
         if self.estimator is not None:
             self.estimator.moved(measured_base, out, dt)
         self.plan_time += dt
@@ -266,7 +273,7 @@ class Tracker:
             for scene in ([self.cautious] if cautious else []) + [self.problem.scene]:
                 result = correct(projected, goal, self.tolerance, scene=scene,
                                  original=self.reference, original_times=reference_times,
-                                 options=CorrectionOptions(search=SearchOptions(share=0.5)),
+                                 options=self._correction_options,
                                  time_limit=work * self.options.correction_time,
                                  max_iterations=share)
                 path = result.trajectory if result.success else result.closest
@@ -278,6 +285,14 @@ class Tracker:
             if result.success and goal is self.goal:
                 break
         return candidates
+
+    @property
+    def _correction_options(self) -> CorrectionOptions:
+        """A cycle's correction options.  The general form skips scipy's last resort: its
+        deformation bounds lie close to 1, and the random restarts before it can start
+        outside them (``correction.solvers.solve_continued``), which scipy refuses."""
+        solver = SolverOptions(last_resort=not self.problem.system.general)
+        return CorrectionOptions(solver, search=SearchOptions(share=0.5))
 
     def _follow(self, candidate: Candidate, input_knots, reference_times):
         """Adopt a corrected path; its knots' reference times follow from where each of

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from .spaces import state_to_fibre_base
@@ -16,13 +18,29 @@ def make_validity_checker(state_space, system, scene):
     callable, and a reference from it to the space information would be a cycle through C++
     that is never collected ("nanobind: leaked" at exit).
     """
-    base_space = state_space.getSubspace(1)
     if scene is None:
+        if not system.m:  # first order: every pose is a state (positions are free)
+            return lambda state: True
+        base_space = state_space.getSubspace(1)
         return lambda state: bool(base_space.satisfiesBounds(state[1]))
     within = state_space.satisfiesBounds
-    valid = scene.valid
+    valid = scene_validity(scene, system)
 
     def is_valid(state):
-        return bool(within(state)) and bool(np.all(valid(state_to_fibre_base(system, state)[0])))
+        return bool(within(state)) and bool(np.all(valid(*state_to_fibre_base(system, state))))
 
     return is_valid
+
+
+def scene_validity(scene, system):
+    """``valid(fibre, base)`` of a scene: a robot of several parts (``system.frames``) is
+    placed by its base, where the scene takes one (``Scene.valid(fibre, base)``); else the
+    fibre alone decides."""
+    if system.frames is not None:
+        try:
+            parameters = inspect.signature(scene.valid).parameters
+        except (TypeError, ValueError):
+            parameters = {}
+        if "base" in parameters:
+            return lambda fibre, base: scene.valid(fibre, base)
+    return lambda fibre, base: scene.valid(fibre)

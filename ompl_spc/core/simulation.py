@@ -6,6 +6,8 @@ Disturbances, all seeded, in SI units:
 
 - actuation: the executed controls are the commanded ones plus a bias drawn once per run
   (``control_bias``, std per control) and white noise drawn every step (``control_noise``);
+  the state follows them by the system's own flow (base and fibre together in the general
+  form of SPEC section 6, where the base is not z + u dt);
 - model error: each model parameter of the system (``SymmetricSystem.model``: the car's
   speed and turn-rate scales, the needle's curvature scale, or a scale of the whole twist)
   is off its nominal value by a draw once per run (``model_error``, std by name) plus white
@@ -98,16 +100,18 @@ class Simulation:
                                 if name in d.model_noise else 0.0)
                  for name, value in self.true_model.items()}
         truth = self.system.with_model(**model)
-        self.fibre = self.fibre.compose(truth.flow(self.base, executed, dt))
+        moved, end = truth.flow(self.base, executed, dt)  # end: z + u dt in section 5's form
+        self.fibre = self.fibre.compose(moved)
         if d.drift > 0:
-            self.fibre = self._drifted(truth, d.drift * np.sqrt(dt))
-        self.base = self.base + executed * dt
+            self.fibre = self._drifted(truth, d.drift * np.sqrt(dt), executed)
+        self.base = np.asarray(end, dtype=float).reshape(self.system.m)
         self.time += dt
 
-    def _drifted(self, truth, spread):
+    def _drifted(self, truth, spread, executed):
         """The fibre pushed by a random step across the direction of travel."""
         push = self.rng.normal(0.0, spread, self.system.group.position_dim)
-        velocity = np.ravel(self.fibre.world_velocity(truth.twist(self.base)))
+        twist = truth.twist(self.base, executed) if truth.general else truth.twist(self.base)
+        velocity = np.ravel(self.fibre.world_velocity(twist))
         speed = np.linalg.norm(velocity)
         if speed > 1e-9:
             push = push - velocity * (push @ velocity) / speed**2
