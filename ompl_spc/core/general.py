@@ -39,6 +39,7 @@ PROBE_STEPS = 8  # RK4 steps of the probe that sets a piece's sub-steps
 DIFFERENCE = 1e-6  # step (scaled coordinates, and in c) of the finite differences
 RESTORE_STEPS = 12  # chord-Newton steps restoring the end base
 RESTORED = 1e-12  # end base error at which the restoration stops
+CONVERGED = 1e-7  # an error below this is below RESTORED after one more Newton step
 BOUND_SHARE = 0.98  # share of the way to a control limit the linear deformation may go
 MAX_MOVE = 4.0  # largest deformation parameter (c - 1: scaled units along the direction)
 BOUND_HALVINGS = 6  # halvings of a bound whose restored deformation is not admissible
@@ -73,9 +74,9 @@ def _rk4_base(system, z, u, h):
     return z + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def integrate(system, base0, controls, durations, substeps, fibre=True):
-    """(end bases (n, m), end transforms from the identity (batch of n) or None) of pieces,
-    each in its own number of equal sub-steps."""
+def integrate(system, base0, controls, durations, substeps, fibre=True, base=True):
+    """(end bases (n, m) or None, end transforms from the identity (batch of n) or None) of
+    pieces, each in its own number of equal sub-steps."""
     group = system.group
     durations = np.asarray(durations, dtype=float)
     n = durations.shape[0]
@@ -86,6 +87,8 @@ def integrate(system, base0, controls, durations, substeps, fibre=True):
         moved = group.exp(durations[:, None] * system.twist(base0, controls))
     if system.m == 0:
         return base0.copy(), moved
+    if constant and not base:
+        return None, moved
     substeps = np.asarray(substeps, dtype=np.int64)
     h = durations / substeps
     z = base0.copy()
@@ -146,6 +149,11 @@ def _stiffness(system, z, u):
 
 class GeneralPieces(Pieces):
     """Pieces of a general-form system, ready for any deformation parameters (the module)."""
+
+    def __init__(self, system, base0, controls, durations, substeps):
+        super().__init__(system, base0, controls, durations, substeps)
+        self._offsets = np.zeros((self.count, system.k + 1))  # restorations' last offsets
+        self._last = (None, None)  # (c, parameters) of the last ``deformed``
 
     @staticmethod
     def substeps(system, base0, controls, durations):
@@ -224,10 +232,10 @@ class GeneralPieces(Pieces):
         """(controls, duration) of every piece, (n, k + 1)."""
         return np.concatenate([self.controls, self.durations[:, None]], axis=1)
 
-    def _evaluate(self, parameters, fibre=True, owner=slice(None)):
+    def _evaluate(self, parameters, fibre=True, owner=slice(None), base=True):
         """End bases and transforms of the pieces ``owner`` with other parameters."""
         return integrate(self.system, self.base0[owner], parameters[:, :-1],
-                         np.maximum(parameters[:, -1], 0.0), self.substeps[owner], fibre)
+                         np.maximum(parameters[:, -1], 0.0), self.substeps[owner], fibre, base)
 
     @cached_property
     def _free(self):
@@ -278,10 +286,11 @@ class GeneralPieces(Pieces):
         self._last = (c.tobytes(), p)
         return p[:, :-1], p[:, -1]
 
-    def _deform(self, owner, c):
+    def _deform(self, owner, c, warm=True):
         """Parameters (rows, k + 1) of the pieces ``owner`` at deformation parameters c: a
         step along the direction, then Newton steps back to the end base, each along the
-        pseudo-inverse's columns with their Jacobian from one batch of differences."""
+        pseudo-inverse's columns with their Jacobian from one batch of differences; with
+        ``warm`` started from (and kept for the next call) the last restoration's offset."""
         p = self.parameters[owner].copy()
         moving = np.nonzero(c != 1.0)[0]
         if not moving.size:
@@ -289,7 +298,8 @@ class GeneralPieces(Pieces):
         owner = owner[moving]
         direction, inverse = self._directions
         scale = self.scale[owner]
-        q = p[moving] + (c[moving] - 1.0)[:, None] * direction[owner] * scale
+        linear = p[moving] + (c[moving] - 1.0)[:, None] * direction[owner] * scale
+        q = linear + self._offsets[owner] if warm else linear
         m = self.system.m
         if m:
             target, back = self._target[owner], inverse[owner] * scale[:, :, None]  # (r, w, m)
@@ -300,7 +310,8 @@ class GeneralPieces(Pieces):
                 trial = (q[:, None, :] + bumps).reshape(-1, q.shape[1])
                 z = self._evaluate(trial, False, rows)[0].reshape(len(owner), m + 1, m)
                 error = z[:, 0] - target
-                if not np.max(np.abs(error), initial=0.0) > RESTORED:
+                largest = np.max(np.abs(error), initial=0.0)
+                if not largest > RESTORED:
                     break
                 jac = np.swapaxes(z[:, 1:] - z[:, :1], 1, 2) / DIFFERENCE  # (r, m, m)
                 try:
@@ -308,6 +319,10 @@ class GeneralPieces(Pieces):
                 except np.linalg.LinAlgError:
                     step = error
                 q = q - (back @ step[..., None])[..., 0]
+                if largest < CONVERGED:  # Newton's next error is below RESTORED: done
+                    break
+            if warm:
+                self._offsets[owner] = q - linear
         p[moving] = q
         p[:, -1] = np.maximum(p[:, -1], 0.0)
         return p
@@ -349,7 +364,7 @@ class GeneralPieces(Pieces):
         target = np.tile(self._target, (2, 1))
         c = np.concatenate([lo, hi])
         for halving in range(BOUND_HALVINGS + 1):
-            p = self._deform(owner, c)
+            p = self._deform(owner, c, warm=False)
             error = np.abs(self._evaluate(p, False, owner)[0] - target).max(axis=1, initial=0.0)
             bad = (np.any(p[:, :-1] < low, axis=1) | np.any(p[:, :-1] > high, axis=1)
                    | ~(error <= 1e3 * RESTORED))
@@ -362,6 +377,7 @@ class GeneralPieces(Pieces):
         for name in ("scale", "parameters", "_target"):
             if name in self.__dict__:
                 new.__dict__[name] = self.__dict__[name][indices]
+        new._offsets = self._offsets[indices].copy()
         if "_directions" in self.__dict__:
             direction, inverse = self._directions
             new.__dict__["_directions"] = direction[indices], inverse[indices]
@@ -372,12 +388,12 @@ class GeneralPieces(Pieces):
         c = self.stretch(stretch)
         n, group = self.count, self.system.group
         if not derivative:
-            last = getattr(self, "_last", (None, None))
-            p = last[1] if last[0] == c.tobytes() else self._deform(np.arange(n), c)
-            return self._evaluate(p)[1], None
+            known, p = self._last
+            p = p if known == c.tobytes() else self._deform(np.arange(n), c)
+            return self._evaluate(p, base=False)[1], None
         owner = np.tile(np.arange(n), 3)
         moved = self._evaluate(self._deform(owner, np.concatenate(
-            [c, c + DIFFERENCE, c - DIFFERENCE])), owner=owner)[1]
+            [c, c + DIFFERENCE, c - DIFFERENCE])), owner=owner, base=False)[1]
         here, up, down = moved[:n], moved[n:2 * n], moved[2 * n:]
         inverse = here.inverse()
         twists = (inverse.compose(up).log() - inverse.compose(down).log()) / (2.0 * DIFFERENCE)

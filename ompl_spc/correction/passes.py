@@ -54,12 +54,12 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
                                 "work or time budget exhausted")
         current = plan.trajectory
         dist = distance(r)
-        candidates = np.nonzero(current.durations > 1e-9)[0]
+        low, high = current.stretch_bounds()
+        candidates = np.nonzero((current.durations > 1e-9) & (high > low))[0]
         if len(candidates) < dim:
             return StageOutcome(plan, passes, Status.DEGENERATE,
                                 f"only {len(candidates)} usable segments, {dim} needed to "
                                 f"span the goal's coordinates")
-        low, high = current.stretch_bounds()
         low = np.maximum(low, 1e-3)
         high = np.maximum(low, np.minimum(high, options.max_stretch))
         enough = dist * (1.0 - options.progress)
