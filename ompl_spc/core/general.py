@@ -37,6 +37,7 @@ from .pieces import Pieces, one_step_count, step_count
 STEP_AMOUNT = 0.07  # (turn rate + speed + |z'|) * h per sub-step at c = 1
 PROBE_STEPS = 8  # RK4 steps of the probe that sets a piece's sub-steps
 DIFFERENCE = 1e-6  # step (scaled coordinates, and in c) of the finite differences
+COMPLEX_STEP = 1e-30  # imaginary step of complex-step derivatives
 RESTORE_STEPS = 12  # chord-Newton steps restoring the end base
 RESTORED = 1e-12  # end base error at which the restoration stops
 CONVERGED = 1e-7  # an error below this is below RESTORED after one more Newton step
@@ -382,11 +383,22 @@ class GeneralPieces(Pieces):
             direction, inverse = self._directions
             new.__dict__["_directions"] = direction[indices], inverse[indices]
 
+    def _complex_step(self, c):
+        """Transforms and d/dc of a first-order robot's pieces by one complex step: the
+        deformation is linear in c and the transform exp(d xi(u)) complex-safe."""
+        direction, _ = self._directions
+        p = self.parameters + (c + 1j * COMPLEX_STEP - 1.0)[:, None] * direction * self.scale
+        xi = self.system.raw_twist(np.zeros((self.count, 0)), p[:, :-1])
+        value, twists = self.system.group.exp(p[:, -1:] * xi).complex_step(COMPLEX_STEP)
+        return value, twists
+
     def transforms(self, stretch=None, derivative=False):
         """(group batch of end transforms, body twists d/dc or None); d/dc by central
         differences, the three deformations of a piece restored in one batch."""
         c = self.stretch(stretch)
         n, group = self.count, self.system.group
+        if derivative and not self.system.m and self.system.complex_twist:
+            return self._complex_step(c)
         if not derivative:
             known, p = self._last
             p = p if known == c.tobytes() else self._deform(np.arange(n), c)

@@ -208,14 +208,17 @@ class SymmetricSystem:
         u = np.broadcast_to(u, shape + (self.k,))
         return np.asarray(self._rate(z, u), dtype=float)
 
+    def raw_twist(self, base, controls):
+        """The general form's twist of matching rows, unchecked and uncast (complex steps
+        pass through): the integrator's inner call."""
+        if self._scaled:
+            return self.model["twist_scale"] * np.asarray(self._twist(base, controls))
+        return np.asarray(self._twist(base, controls, **self.model))
+
     def flow_rates(self, base, controls):
         """(twist, z') of matching rows (..., m) and (..., k) of the general form, unchecked:
         the integrator's inner call."""
-        if self._scaled:
-            xi = self.model["twist_scale"] * np.asarray(self._twist(base, controls))
-        else:
-            xi = self._twist(base, controls, **self.model)
-        return xi, self._rate(base, controls)
+        return self.raw_twist(base, controls), self._rate(base, controls)
 
     def base_rate(self, base, controls):
         """z' of matching rows, unchecked (the base integrator's inner call)."""
@@ -279,6 +282,7 @@ class SymmetricSystem:
                 raise InputError(field, "is not finite within the limits")
         self.twist_follows_base = bool(self.general and self.m and not np.array_equal(
             *np.asarray(self._evaluate(z, u[:1].repeat(2, 0)), dtype=float)))
+        self.complex_twist = self.general and _complex_safe(lambda: self.raw_twist(z, u + 1e-30j))
 
     # --- pieces: one constant control from a base state ---------------------------------------
     def probes(self, base0, controls, durations):
@@ -353,6 +357,17 @@ class SymmetricSystem:
     def pieces(self, base0, controls, durations, substeps, stretch=None, derivative=False):
         """End transforms (from the identity) of pieces, and optionally d/dc as body twists."""
         return self.prepare(base0, controls, durations, substeps).transforms(stretch, derivative)
+
+
+def _complex_safe(call) -> bool:
+    """Whether a user function carries a complex step through (a complex result whose
+    imaginary part is finite), so that its derivatives can be taken by the complex step."""
+    try:
+        with np.errstate(all="ignore"):
+            out = call()
+    except Exception:  # the user's function: any failure means no complex steps
+        return False
+    return np.iscomplexobj(out) and bool(np.all(np.isfinite(out)))
 
 
 def _bounds(intervals, names):
