@@ -165,7 +165,8 @@ def published(scene, name):
 def summary(runs, scenes, planners, seconds, objective):
     lines = []
     anytime = objective is not None
-    head = (f"{'scene':16s} {'planner':15s} {'exact':>6s} {'t_first':>8s} {'(mark)':>6s} "
+    pw = max(15, *(len(p) for p in planners))
+    head = (f"{'scene':16s} {'planner':{pw}s} {'exact':>6s} {'t_first':>8s} {'(mark)':>6s} "
             f"{'cost1':>6s} {'x iDb':>6s}")
     if anytime:
         head += f" {'final':>6s} {'x iDb':>6s}"
@@ -181,7 +182,7 @@ def summary(runs, scenes, planners, seconds, objective):
             c1 = median_of([r["first_cost"] for r in mine])
             ref = PUBLISHED.get(scene, {}).get("iDb-A*")
             ratio1 = c1 / ref[2] if c1 is not None and ref else None
-            line = (f"{scene:16s} {planner:15s} {exact:>3d}/{len(mine):<2d} {fmt(t, 2, 8)} "
+            line = (f"{scene:16s} {planner:{pw}s} {exact:>3d}/{len(mine):<2d} {fmt(t, 2, 8)} "
                     f"{fmt(TIME_MARKS.get(kind_of(scene)), 1)} {fmt(c1)} {fmt(ratio1, 2)}")
             if anytime:
                 cf = median_of([r["final_cost"] for r in mine])
@@ -194,14 +195,15 @@ def summary(runs, scenes, planners, seconds, objective):
 
 def kind_summary(runs, planners, objective):
     """Per kind of the variants: exact runs, median time and cost over all its scenes."""
-    lines = [f"{'kind':14s} {'planner':15s} {'exact':>7s} {'t_first':>8s} {'(mark)':>6s} "
+    pw = max(15, *(len(p) for p in planners))
+    lines = [f"{'kind':14s} {'planner':{pw}s} {'exact':>7s} {'t_first':>8s} {'(mark)':>6s} "
              f"{'cost1':>6s}" + (f" {'final':>6s}" if objective else "")]
     for kind in TIME_MARKS:
         for planner in planners:
             mine = [r for r in runs if kind_of(r["scene"]) == kind and r["planner"] == planner]
             if not mine:
                 continue
-            line = (f"{kind:14s} {planner:15s} {sum(r['exact'] for r in mine):>3d}/"
+            line = (f"{kind:14s} {planner:{pw}s} {sum(r['exact'] for r in mine):>3d}/"
                     f"{len(mine):<3d} {fmt(median_time(mine, 0), 2, 8)} "
                     f"{fmt(TIME_MARKS[kind], 1)} {fmt(median_of([r['first_cost'] for r in mine]))}")
             if objective:
