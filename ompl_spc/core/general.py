@@ -250,14 +250,12 @@ class GeneralPieces(Pieces):
     def _directions(self):
         """(direction (n, k+1), pseudo-inverse of d z_end / dq (n, k+1, m)) in scaled q."""
         system, n, width = self.system, self.count, self.system.k + 1
-        ends, moved = self._evaluate(self.parameters)
+        moved = self._evaluate(self.parameters, base=False)[1]
         steps = DIFFERENCE * np.concatenate([np.eye(width), -np.eye(width)])  # (2w, w)
         shifted = (self.parameters[:, None, :] + steps[None] * self.scale[:, None, :])
         rows = shifted.reshape(-1, width)
         owner = np.repeat(np.arange(n), 2 * width)
-        bumped = type(self)(system, self.base0[owner], rows[:, :-1], rows[:, -1],
-                            self.substeps[owner])
-        z, t = bumped._evaluate(rows)
+        z, t = self._evaluate(rows, owner=owner)
         change = moved[owner].inverse().compose(t).log().reshape(n, 2, width, -1)
         jac_g = np.swapaxes((change[:, 0] - change[:, 1]) / (2 * DIFFERENCE), 1, 2)
         z = z.reshape(n, 2, width, system.m)
