@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from collections import Counter
 from pathlib import Path
 
@@ -279,14 +280,16 @@ def run(label, seed):
     made = system(label)
     trajectory = random_trajectory(made, rng)
     goal = moved_goal(trajectory, rng)
+    began = time.process_time()  # CPU time: the machine may be shared
     try:
         result = correct(trajectory, goal, TOLERANCE)
     except Exception as err:  # correct() should never raise: a failure, and reported so
         return False, float("nan"), f"correct raised {type(err).__name__}: {err}"
+    spent = time.process_time() - began
     if not result.success:
-        return False, result.time_s, result.message
+        return False, spent, result.message
     problem = verified(trajectory, result.trajectory, goal)
-    return not problem, result.time_s, problem or "ok"
+    return not problem, spent, problem or "ok"
 
 
 def main(argv=None):
@@ -298,6 +301,7 @@ def main(argv=None):
     print(f"free SPC: {args.runs} random problems per system, {PIECES[0]}-{PIECES[1]} pieces, "
           f"goal moved ~{OFFSET} m / {TURN} rad, tolerance {TOLERANCE:g}; successes "
           "re-verified by integration\n")
+    print("times: CPU ms of the process per correction\n")
     print(f"{'system':17s} {'success':>8s} {'floor':>6s} {'median ms':>10s} {'p90 ms':>8s} "
           f"{'x car':>6s}")
     car_median = None

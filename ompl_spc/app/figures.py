@@ -263,6 +263,80 @@ def draw_robot(ax, pose, size=(0.4, 0.2), **style):
     ax.plot(*pose.act(corners).T, **style)
 
 
+def _field(shape, name, default=None):
+    """A field of a robot shape, given as a ``Shape`` or as its JSON object."""
+    value = shape.get(name, default) if isinstance(shape, dict) else getattr(shape, name,
+                                                                               default)
+    return default if value is None else value
+
+
+def part_poses(system, fibre, base):
+    """SE(2) poses of a planar robot's rigid parts at one state: the fibre pose, then one
+    per frame of ``system.frames`` (SPEC section 6), placed by the base."""
+    poses = [fibre]
+    if system.frames is not None:
+        for frame in np.atleast_2d(np.real(system.part_frames(np.asarray(base, float)))):
+            poses.append(fibre.compose(SE2(np.asarray(frame, float))))
+    return poses
+
+
+def draw_parts(ax, system, fibre, base, shapes, **style):
+    """A planar robot of several parts at one state: shape i (a box, circle or point, with
+    its optional ``offset`` [x, y, theta] in its frame) at part i's pose; a single shape is
+    the first part's.  Returns the drawn lines."""
+    from matplotlib.patches import Circle
+
+    shapes = list(shapes) if isinstance(shapes, (list, tuple)) else [shapes]
+    lines = []
+    for pose, shape in zip(part_poses(system, fibre, base), shapes):
+        offset = np.asarray(_field(shape, "offset", (0.0, 0.0, 0.0)), float)
+        placed = pose.compose(SE2(offset))
+        kind = _field(shape, "type", "point")
+        if kind == "box":
+            length, width = np.asarray(_field(shape, "size"), float)[:2]
+            corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]) \
+                * [length / 2, width / 2]
+            lines += ax.plot(*np.real(placed.act(corners)).T, **style)
+        elif kind == "circle":
+            centre = np.real(np.ravel(placed.translation))
+            patch = Circle(centre, float(_field(shape, "radius")), fill=False,
+                           **{k: v for k, v in style.items() if k != "ls"})
+            ax.add_patch(patch)
+            lines.append(patch)
+        else:
+            lines += ax.plot(*np.real(np.ravel(placed.translation))[:, None], ".", **style)
+        style = {**style, "label": None}
+    return lines
+
+
+def draw_robot_along(ax, trajectory, shapes, count=8, **style):
+    """The robot (every part; ``draw_parts``) at ``count`` evenly spaced times along a
+    planar SE(2) trajectory, the last drawn bolder."""
+    times = np.linspace(0.0, trajectory.duration, max(count, 2))
+    fibres, bases = trajectory.states_at(times)
+    style = {"color": "C3", "lw": 0.9, **style}
+    for i in range(len(times)):
+        last = i == len(times) - 1
+        draw_parts(ax, trajectory.system, fibres[i], bases[i], shapes,
+                   **{**style, "lw": style["lw"] * (1.6 if last else 1.0),
+                      "label": style.get("label") if i == 0 else None})
+
+
+def draw_bodies(ax, trajectory, angle_index=0, half_length=0.2, count=12, **style):
+    """A planar body whose attitude is a base variable (the planar quadrotor on R2: its
+    pitch ``base[angle_index]``) as a bar of ``2 half_length`` across it, at ``count``
+    evenly spaced times along the path."""
+    times = np.linspace(0.0, trajectory.duration, max(count, 2))
+    fibres, bases = trajectory.states_at(times)
+    centres = np.real(np.asarray(fibres.translation)).reshape(len(times), -1)[:, :2]
+    angle = np.asarray(bases, float)[:, angle_index]
+    along = half_length * np.stack([np.cos(angle), np.sin(angle)], -1)
+    style = {"color": "C3", "lw": 2.0, **style}
+    for i, (centre, arm) in enumerate(zip(centres, along)):
+        ax.plot(*np.stack([centre - arm, centre + arm]).T,
+                **{**style, "label": style.get("label") if i == 0 else None})
+
+
 def mark_start_goal(ax, start_position, goal_position):
     start, goal = np.ravel(start_position), np.ravel(goal_position)
     ax.plot(*start[:, None], "s", color="k", ms=8, label="start", zorder=6)
