@@ -17,7 +17,7 @@ import numpy as np
 from ompl import base as ob
 
 from ..core import checks
-from ..core.base_control import transition
+from ..core.base_control import reach_base, transition
 from ..core.errors import CorrectionFailed, InputError
 from ..core.goal import Goal
 from ..core.trajectory import Trajectory
@@ -30,6 +30,7 @@ from ..correction import (
     correct,
     simplify,
 )
+from .general_extend import unit_duration
 from .goal_region import GoalRegion
 from .objectives import problem_objective, simplify_objective
 from .space_information import checked_system_of, system_of
@@ -79,12 +80,22 @@ class SymmetryPathCorrector:
         ``stop`` (a callable such as an OMPL termination condition) ends the work early."""
         end_base = goal.base_from(trajectory.final_base)
         if np.any(trajectory.final_base != end_base):
-            controls, durations = transition(self.system.limits, trajectory.final_base,
-                                             end_base, rate=TRANSITION_RATE)
+            if self.system.general:  # no ramp: pieces that reach the base (shooting)
+                found = reach_base(self.system, trajectory.final_base, end_base,
+                                   np.random.default_rng(self.options.seed),
+                                   unit_duration(self.system))
+                if found is None:
+                    raise CorrectionFailed("no pieces found that bring the base to the "
+                                           "goal's", None)
+                controls, durations = found
+            else:
+                controls, durations = transition(self.system.limits, trajectory.final_base,
+                                                 end_base, rate=TRANSITION_RATE)
+                controls, durations = controls[None], durations[None]
             trajectory = Trajectory.create(
                 self.system, trajectory.start_fibre, trajectory.start_base,
-                np.concatenate([trajectory.controls, controls[None]]),
-                np.concatenate([trajectory.durations, durations[None]]))
+                np.concatenate([trajectory.controls, controls]),
+                np.concatenate([trajectory.durations, durations]))
         for attempt in range(self.attempts):
             options = replace(self.options, seed=self.options.seed + attempt)
             more = 2**attempt  # of the work (of the time when the work is not counted)

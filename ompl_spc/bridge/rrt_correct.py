@@ -455,7 +455,7 @@ class RRTCorrect(ob.Planner):
                 new = Trajectory.create(system, path.final_fibre, path.final_base,
                                         np.concatenate([new.controls, reach[0]]),
                                         np.concatenate([new.durations, reach[1]]))
-            if not base_path_within(new):
+            if not base_stays_within(new):
                 continue
             nearest = new if nearest is None else nearest
             if self.scene is None or self.scene.trajectory_valid(new):
@@ -597,10 +597,22 @@ class Extension:
 
 
 def _joined(path, new):
-    """``path`` then ``new`` as one trajectory (sub-steps of a fresh integration)."""
+    """``path`` then ``new`` as one trajectory (sub-steps of a fresh integration).  In the
+    general form with a base, ``new`` starting at ``path``'s end state, the pieces and base
+    knots both already have are those a fresh integration gives (each piece's sub-steps are
+    set from the base it starts at): they are kept, not integrated again."""
     joined = path.then(new)
-    return Trajectory.create(joined.system, joined.start_fibre, joined.start_base,
+    system = joined.system
+    if system.general and system.m:
+        joined.__dict__["base_knots"] = np.concatenate([path.base_knots, new.base_knots[1:]])
+        return joined
+    return Trajectory.create(system, joined.start_fibre, joined.start_base,
                              joined.controls, joined.durations)
+
+
+def base_stays_within(trajectory) -> bool:
+    """The base within its limits along ``trajectory`` (``base_control.base_path_within``)."""
+    return base_path_within(trajectory)
 
 
 def _last_control(trajectory):

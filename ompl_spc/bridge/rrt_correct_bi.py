@@ -27,7 +27,7 @@ import numpy as np
 from ompl import base as ob
 
 from ..core import checks
-from ..core.base_control import base_path_within, transition
+from ..core.base_control import transition
 from ..core.goal import Goal
 from ..core.scene import Scene, Shape
 from ..core.trajectory import Trajectory
@@ -44,6 +44,7 @@ from .rrt_correct import (
     _goal_of,
     _joined,
     base_grid,
+    base_stays_within,
     nearest_node,
     path_transforms,
     pose_distance,
@@ -378,7 +379,7 @@ class RRTCorrectBi(RRTCorrect):
                 break
             new = Trajectory.create(system, starts[choice], start_base[choice],
                                     lib.controls[choice], lib.durations[choice])
-            if not base_path_within(new):
+            if not base_stays_within(new):
                 continue
             if self.scene is None or self.scene.trajectory_valid(new):
                 return _joined(new, after)

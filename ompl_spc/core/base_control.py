@@ -119,7 +119,10 @@ def base_path_within(trajectory, slack=1e-9) -> bool:
     low, high = trajectory.system.limits.base_bounds()
     if not trajectory.system.m:
         return True
-    states = trajectory.base_checkpoints()[0]
+    if trajectory.system.m == 1:  # a 1-D autonomous ODE under constant controls is
+        states = trajectory.base_knots  # monotone along each piece: its knots decide
+    else:
+        states = trajectory.base_checkpoints()[0]
     return bool(np.all(states >= low - slack) and np.all(states <= high + slack))
 
 

@@ -1,0 +1,148 @@
+"""RRT-Correct on systems of the general form (SPEC section 6): the unicycle and the car with
+a trailer in a bug trap, a kink corridor, a parallel-parking bay and behind a wall (scenes
+after dynobench's unicycle problems: a 0.5 x 0.25 m box robot, boxes as obstacles, goal
+tolerance 0.02), each path re-verified by integrating its controls afresh (goal, control
+and base limits, collisions).
+
+    python benchmarks/general_planning.py [--planners rrt-correct-bi,rrt-correct]
+        [--seeds 1] [--problems bugtrap,kink,...] [--systems unicycle,trailer]
+
+Time limits: 60 s a run for the unicycle, 120 s for the trailer (``--scale`` multiplies
+them).  The trailer's scene checks the car's box (the trailer's part is checked where the
+scene takes robots of several parts).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+import ompl_spc
+from ompl_spc.bridge.planners import plan
+from ompl_spc.bridge.problem import Problem
+from ompl_spc.core.base_control import base_path_within
+from ompl_spc.core.goal import Goal
+from ompl_spc.core.lie import SE2
+from ompl_spc.core.registry import system_from
+from ompl_spc.core.scene import Scene, Shape
+from ompl_spc.core.trajectory import Trajectory
+
+TOLERANCE = 0.02
+ROBOT = Shape("box", size=np.array([0.5, 0.25]))
+TIME = {"unicycle": 60.0, "trailer": 120.0}
+
+
+def car_trailer(params=None):
+    """SPEC section 6's car pulling a trailer (base: the hitch angle)."""
+    L, D = 0.25, 0.5
+
+    def twist(z, u):
+        v, s = u[..., 0], u[..., 1]
+        return np.stack([v, 0 * v, v * np.tan(s) / L], -1)
+
+    def rate(z, u):
+        v, s = u[..., 0], u[..., 1]
+        return (v * np.tan(s) / L - v / D * np.sin(z[..., 0]))[..., None]
+
+    def frames(z):
+        b = z[..., 0]
+        return np.stack([-D * np.cos(b), D * np.sin(b), -b], -1)[..., None, :]
+
+    return ompl_spc.SymmetricSystem(
+        name="car_trailer", group="SE2", base=["beta"], controls=["v", "steer"],
+        limits={"beta": [-0.785, 0.785], "v": [-0.1, 0.5], "steer": [-1.047, 1.047]},
+        twist=twist, rate=rate, frames=frames)
+
+
+def _boxes(*specs):
+    return [Shape("box", center=np.array(c, float), size=np.array(s, float)) for c, s in specs]
+
+
+# name -> (bounds low, high, boxes, start pose, goal pose)
+SCENES = {
+    "bugtrap": ([0.0, 0.0], [6.0, 6.0],  # a U open to the left; start inside, goal outside
+                _boxes(([4.5, 3.0], [0.2, 3.2]), ([3.0, 1.5], [3.2, 0.2]),
+                       ([3.0, 4.5], [3.2, 0.2]), ([1.5, 4.05], [0.2, 1.1]),
+                       ([1.5, 1.95], [0.2, 1.1])),
+                [3.8, 3.0, 0.0], [5.2, 3.0, 0.0]),
+    "kink": ([0.0, 0.0], [6.0, 6.0],  # a corridor that bends down and up again
+             _boxes(([3.0, 5.2], [3.0, 1.6]), ([3.9, 4.0], [1.2, 0.8]),
+                    ([2.1, 3.4], [1.2, 0.8]), ([3.0, 2.0], [3.0, 2.0])),
+             [0.5, 4.0, 1.55], [5.5, 4.0, 1.55]),
+    "parallelpark": ([0.0, -0.5], [3.0, 1.5],  # into the bay between two parked boxes
+                     _boxes(([0.3, 0.2], [0.5, 0.25]), ([1.1, 0.2], [0.5, 0.25]),
+                            ([2.7, 0.2], [0.5, 0.25])),
+                     [0.7, 0.7, 0.0], [1.9, 0.2, 0.0]),
+    "wall": ([0.0, 0.0], [6.0, 6.0],  # behind a wall, facing back
+             _boxes(([3.0, 2.0], [0.3, 4.0])),
+             [1.0, 1.0, 0.0], [5.0, 1.0, np.pi]),
+}
+
+
+def make_problem(system_name, scene_name):
+    system = car_trailer() if system_name == "trailer" else system_from("unicycle")
+    low, high, obstacles, start, goal = SCENES[scene_name]
+    scene = Scene(low, high, ROBOT, obstacles)
+    base = np.zeros(system.m)
+    return Problem(system, scene, (SE2(np.array(start, float)), base),
+                   Goal(SE2(np.array(goal, float)), base.copy()), TOLERANCE)
+
+
+def verify(problem, trajectory):
+    """(exact, position error, orientation error) of the controls integrated afresh."""
+    fresh = Trajectory.create(problem.system, trajectory.start_fibre, trajectory.start_base,
+                              trajectory.controls, trajectory.durations)
+    errors = problem.goal.errors(fresh.final_fibre, fresh.final_base)
+    low, high = problem.system.limits.control_bounds()
+    within = bool(np.all(fresh.controls >= low - 1e-9) and np.all(fresh.controls <= high + 1e-9)
+                  and base_path_within(fresh))
+    exact = bool(errors.within(TOLERANCE) and within and problem.scene.trajectory_valid(fresh))
+    return exact, errors.position, errors.orientation
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--planners", default="rrt-correct-bi,rrt-correct")
+    parser.add_argument("--systems", default="unicycle,trailer")
+    parser.add_argument("--problems", default=",".join(SCENES))
+    parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
+    args = parser.parse_args(argv)
+    rows = []
+    print(f"{'system':9} {'scene':13} {'planner':15} {'seed':>4} {'exact':>6} {'time s':>7} "
+          f"{'pos err':>9} {'ori err':>9} {'pieces':>6} {'dur s':>6}", flush=True)
+    for planner in args.planners.split(","):
+        for system_name in args.systems.split(","):
+            for scene_name in args.problems.split(","):
+                for seed in range(1, args.seeds + 1):
+                    problem = make_problem(system_name, scene_name)
+                    limit = TIME[system_name] * args.scale
+                    began = time.perf_counter()
+                    result = plan(problem, planner, limit, seed=seed)
+                    elapsed = time.perf_counter() - began
+                    exact, ep, eo = (verify(problem, result.trajectory) if result.has_path
+                                     else (False, np.inf, np.inf))
+                    exact = exact and elapsed <= limit + 1.0
+                    n = result.trajectory.n_pieces if result.has_path else 0
+                    d = result.trajectory.duration if result.has_path else 0.0
+                    rows.append((system_name, scene_name, planner, exact, elapsed))
+                    print(f"{system_name:9} {scene_name:13} {planner:15} {seed:4d} "
+                          f"{str(exact):>6} {elapsed:7.1f} {ep:9.2e} {eo:9.2e} {n:6d} "
+                          f"{d:6.1f}", flush=True)
+    print()
+    for planner in args.planners.split(","):
+        for system_name in args.systems.split(","):
+            mine = [r for r in rows if r[0] == system_name and r[2] == planner]
+            solved = sum(r[3] for r in mine)
+            times = sorted(r[4] for r in mine if r[3])
+            median = f"{times[len(times) // 2]:.1f} s" if times else "-"
+            print(f"{planner:15} {system_name:9} exact {solved}/{len(mine)}, median time of "
+                  f"the exact {median}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,265 @@
+"""Planning, OMPL and tracking for systems of the general form (SPEC section 6): the
+unicycle and the kinematic car (first order, no base), a car with a trailer (a base that
+follows the motion).  Every path is verified by integrating its controls afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ompl import base as ob
+from ompl import control as oc
+from ompl import util as ou
+
+import ompl_spc
+from ompl_spc.bridge.planners import plan
+from ompl_spc.bridge.problem import Problem
+from ompl_spc.bridge.propagator import make_propagator
+from ompl_spc.bridge.space_information import SystemSpaceInformation
+from ompl_spc.bridge.spaces import fibre_base_to_state, state_to_fibre_base
+from ompl_spc.bridge.tracking import track
+from ompl_spc.core.base_control import base_path_within, reach_base
+from ompl_spc.core.goal import Goal
+from ompl_spc.core.lie import SE2
+from ompl_spc.core.registry import system_from
+from ompl_spc.core.scene import Scene, Shape
+from ompl_spc.core.trajectory import Trajectory
+
+TOLERANCE = 0.02
+ROBOT = Shape("box", size=np.array([0.5, 0.25]))
+
+
+def car_trailer(params=None):
+    """SPEC section 6's car with a trailer: base = hitch angle beta."""
+    L, D = 0.25, 0.5
+
+    def twist(z, u):
+        v, s = u[..., 0], u[..., 1]
+        return np.stack([v, 0 * v, v * np.tan(s) / L], -1)
+
+    def rate(z, u):
+        v, s = u[..., 0], u[..., 1]
+        return (v * np.tan(s) / L - v / D * np.sin(z[..., 0]))[..., None]
+
+    def frames(z):
+        b = z[..., 0]
+        return np.stack([-D * np.cos(b), D * np.sin(b), -b], -1)[..., None, :]
+
+    return ompl_spc.SymmetricSystem(
+        name="car_trailer", group="SE2", base=["beta"], controls=["v", "steer"],
+        limits={"beta": [-0.785, 0.785], "v": [-0.1, 0.5], "steer": [-1.047, 1.047]},
+        twist=twist, rate=rate, frames=frames)
+
+
+def boxes(*specs):
+    return [Shape("box", center=np.array(c, float), size=np.array(s, float)) for c, s in specs]
+
+
+def few_boxes():
+    """A 6 x 4 m room with three boxes between start and goal."""
+    return Scene([0.0, 0.0], [6.0, 4.0], ROBOT,
+                 boxes(([2.0, 1.2], [0.4, 1.6]), ([3.2, 2.8], [0.4, 1.6]), ([4.4, 1.0], [0.6, 0.6])))
+
+
+def problem(system, scene, start, goal, base=None, goal_base=None):
+    base = np.zeros(system.m) if base is None else np.asarray(base, float)
+    goal_base = np.zeros(system.m) if goal_base is None else np.asarray(goal_base, float)
+    return Problem(system, scene, (SE2(np.array(start, float)), base),
+                   Goal(SE2(np.array(goal, float)), goal_base), TOLERANCE)
+
+
+def assert_exact(problem, result):
+    """The returned controls, integrated afresh, reach the goal within the tolerance,
+    stay within the control and base limits and collide with nothing."""
+    assert result.has_path and result.exact, result
+    path = result.trajectory
+    fresh = Trajectory.create(problem.system, path.start_fibre, path.start_base, path.controls,
+                              path.durations)
+    errors = problem.goal.errors(fresh.final_fibre, fresh.final_base)
+    assert errors.within(TOLERANCE), errors
+    low, high = problem.system.limits.control_bounds()
+    assert np.all(fresh.controls >= low - 1e-9) and np.all(fresh.controls <= high + 1e-9)
+    assert np.all(fresh.durations >= 0)
+    assert base_path_within(fresh)
+    if problem.scene is not None:
+        assert problem.scene.trajectory_valid(fresh)
+    return fresh
+
+
+# --- OMPL layout and propagation -------------------------------------------------------------
+def test_a_system_without_a_base_has_the_fibre_space_alone():
+    system = system_from("unicycle", {"limits": {"v": [0.25, 0.5]}})
+    si = SystemSpaceInformation(system, None, ([-5.0, -5.0], [5.0, 5.0]))
+    space = si.getStateSpace()
+    assert isinstance(space, ob.SE2StateSpace)
+    assert space.getDimension() == 3
+    controls = si.getControlSpace()
+    assert controls.getDimension() == 2
+    bounds = controls.getBounds()
+    assert (bounds.low[0], bounds.high[0]) == (0.25, 0.5)
+    assert (bounds.low[1], bounds.high[1]) == (-0.5, 0.5)
+    state = si.allocState()
+    fibre_base_to_state(system, SE2(np.array([1.0, -2.0, 0.5])), np.zeros(0), state)
+    fibre, base = state_to_fibre_base(system, state)
+    assert np.allclose(fibre.params, [1.0, -2.0, 0.5]) and base.shape == (0,)
+    assert si.isValid(state)
+
+
+def test_the_goal_region_and_validity_read_a_fibre_only_state():
+    system = system_from("unicycle")
+    scene = few_boxes()
+    pr = problem(system, scene, [0.5, 0.5, 0.0], [5.5, 3.0, 0.0])
+    ss = pr.simple_setup()
+    si = ss.getSpaceInformation()
+    goal = ss.getGoal()
+    state = si.allocState()
+    fibre_base_to_state(system, SE2(np.array([5.5, 3.01, 0.0])), np.zeros(0), state)
+    assert goal.isSatisfied(state) and abs(goal.distanceGoal(state) - 0.01) < 1e-12
+    fibre_base_to_state(system, SE2(np.array([2.0, 1.2, 0.0])), np.zeros(0), state)
+    assert not si.isValid(state)  # inside a box
+    fibre_base_to_state(system, SE2(np.array([1.0, 3.5, 0.0])), np.zeros(0), state)
+    assert si.isValid(state)
+
+
+@pytest.mark.parametrize("name", ["unicycle", "kinematic_car", "trailer", "car"])
+def test_the_propagator_agrees_with_trajectory_integration(name):
+    system = car_trailer() if name == "trailer" else system_from(name)
+    si = SystemSpaceInformation(system, None, ([-50.0, -50.0], [50.0, 50.0]))
+    propagate = make_propagator(system)
+    rng = np.random.default_rng(1)
+    low, high = system.limits.control_bounds()
+    start, result, control = si.allocState(), si.allocState(), si.allocControl()
+    for _ in range(20):
+        fibre = SE2(np.array([*rng.uniform(-3, 3, 2), rng.uniform(-3, 3)]))
+        base = rng.uniform(*system.limits.base_bounds()) * 0.5
+        u = rng.uniform(low, high)
+        duration = float(rng.uniform(0.01, 2.0))
+        fibre_base_to_state(system, fibre, base, start)
+        for i, value in enumerate(u):
+            control[i] = float(value)
+        propagate(start, control, duration, result)
+        got, got_base = state_to_fibre_base(system, result)
+        reference = Trajectory.create(system, fibre, base, u[None], [duration])
+        assert np.allclose(got.matrix(), reference.final_fibre.matrix(), atol=1e-9)
+        assert np.allclose(got_base, reference.final_base, atol=1e-9)
+
+
+def test_reach_base_brings_the_hitch_angle_exactly_where_asked():
+    system = car_trailer()
+    rng = np.random.default_rng(0)
+    for z0, z1 in [(0.3, 0.0), (-0.5, 0.6), (0.7, -0.7)]:
+        found = reach_base(system, [z0], [z1], rng, unit_duration=2.0)
+        assert found is not None
+        path = Trajectory.create(system, SE2(np.zeros(3)), [z0], *found)
+        assert abs(path.final_base[0] - z1) < 1e-6 and base_path_within(path)
+
+
+# --- RRT-Correct, one tree and two ------------------------------------------------------------
+@pytest.mark.parametrize("name", ["unicycle", "kinematic_car"])
+def test_rrt_correct_bi_finds_exact_paths_among_boxes(name):
+    system = system_from(name)
+    pr = problem(system, few_boxes(), [0.6, 0.6, 0.0], [5.4, 3.2, 0.0])
+    result = plan(pr, "rrt-correct-bi", 120.0, seed=1, max_iterations=400)
+    assert_exact(pr, result)
+
+
+@pytest.mark.parametrize("name", ["unicycle", pytest.param("kinematic_car",
+                                                             marks=pytest.mark.slow)])
+def test_rrt_correct_finds_an_exact_path_past_a_box(name):
+    system = system_from(name)
+    scene = Scene([0.0, 0.0], [6.0, 4.0], ROBOT, boxes(([2.0, 1.2], [0.4, 1.6])))
+    pr = problem(system, scene, [0.6, 0.6, 0.0], [3.2, 1.0, 0.0])
+    result = plan(pr, "rrt-correct", 120.0, seed=1, max_iterations=200)
+    assert_exact(pr, result)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["unicycle", "kinematic_car"])
+def test_rrt_correct_finds_exact_paths_among_boxes(name):
+    system = system_from(name)
+    pr = problem(system, few_boxes(), [0.6, 0.6, 0.0], [5.4, 3.2, 0.0])
+    result = plan(pr, "rrt-correct", 240.0, seed=1, max_iterations=600)
+    assert_exact(pr, result)
+
+
+def test_a_unicycle_that_cannot_stop_or_reverse():
+    system = system_from("unicycle", {"limits": {"v": [0.25, 0.5]}})
+    pr = problem(system, few_boxes(), [0.6, 0.6, 0.0], [5.4, 3.2, 0.0])
+    result = plan(pr, "rrt-correct-bi", 120.0, seed=2, max_iterations=400)
+    fresh = assert_exact(pr, result)
+    assert np.all(fresh.controls[:, 0] >= 0.25 - 1e-9)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("planner", ["rrt-correct", "rrt-correct-bi"])
+def test_the_car_with_a_trailer_in_free_space(planner):
+    system = car_trailer()
+    pr = problem(system, None, [0.0, 0.0, 0.0], [2.0, 0.6, 0.0], base=[0.0], goal_base=[0.0])
+    result = plan(pr, planner, 300.0, seed=1, max_iterations=600)
+    fresh = assert_exact(pr, result)
+    assert abs(fresh.final_base[0]) <= TOLERANCE
+
+
+@pytest.mark.slow
+def test_the_car_with_a_trailer_among_boxes():
+    system = car_trailer()
+    scene = Scene([0.0, 0.0], [6.0, 4.0], ROBOT, boxes(([3.0, 1.2], [0.4, 1.6])))
+    pr = problem(system, scene, [1.0, 1.0, 0.0], [5.0, 1.0, 0.0], base=[0.0], goal_base=[0.0])
+    assert_exact(pr, plan(pr, "rrt-correct-bi", 240.0, seed=1, max_iterations=600))
+
+
+# --- OMPL's planners and the post-processor -----------------------------------------------------
+def test_ompl_rrt_then_spc_on_the_kinematic_car():
+    ou.RNG.setSeed(3)
+    system = system_from("kinematic_car")
+    pr = problem(system, None, [0.0, 0.0, 0.0], [4.0, 2.0, 1.0])
+    result = plan(pr, "rrt+spc", 20.0)
+    assert_exact(pr, result)
+
+
+def test_ompl_planners_run_on_a_system_without_a_base():
+    ou.RNG.setSeed(4)
+    system = system_from("unicycle")
+    pr = problem(system, few_boxes(), [0.6, 0.6, 0.0], [1.6, 3.2, 0.0])
+    for planner in (oc.RRT, oc.KPIECE1, oc.EST):
+        ss = pr.simple_setup()
+        ss.setPlanner(planner(ss.getSpaceInformation()))
+        ss.solve(1.0)
+        assert ss.haveSolutionPath()
+        path = ss.getSolutionPath()
+        assert path.getStateCount() >= 1
+        assert all(ss.getSpaceInformation().isValid(path.getState(i))
+                   for i in range(path.getStateCount()))
+
+
+def test_the_post_processor_corrects_an_ompl_path_of_the_trailer():
+    system = car_trailer()
+    pr = problem(system, None, [0.0, 0.0, 0.0], [2.0, 0.5, 0.3], base=[0.0], goal_base=[0.0])
+    ss = pr.simple_setup()
+    si = ss.getSpaceInformation()
+    rough = Trajectory.create(system, pr.start[0], pr.start[1],
+                              [[0.5, 0.2], [0.5, -0.2], [0.5, 0.1], [0.5, 0.0]],
+                              [1.2, 1.2, 1.5, 1.0])
+    from ompl_spc.bridge.spaces import trajectory_to_path
+
+    corrector = ompl_spc.SymmetryPathCorrector(si, tolerance=TOLERANCE)
+    fixed = corrector.correct(trajectory_to_path(si, rough), pr.goal_state())
+    from ompl_spc.bridge.spaces import path_to_trajectory
+
+    fresh = path_to_trajectory(system, fixed).reintegrated()
+    assert pr.goal.errors(fresh.final_fibre, fresh.final_base).within(TOLERANCE)
+    assert base_path_within(fresh)
+
+
+# --- tracking -------------------------------------------------------------------------------
+def test_tracking_the_unicycle_closes_the_loop_better_than_open_loop():
+    from ompl_spc.bridge.tracking import TrackingOptions
+
+    system = system_from("unicycle")
+    pr = problem(system, None, [0.0, 0.0, 0.0], [3.0, 1.0, 0.5])
+    planned = plan(pr, "rrt-correct", 60.0, seed=1, max_iterations=300)
+    assert planned.exact
+    closed = track(pr, planned.trajectory, seed=3)
+    opened = track(pr, planned.trajectory, seed=3, options=TrackingOptions(open_loop=True))
+    assert closed.corrections > 0
+    assert closed.errors.position < 0.5 * opened.errors.position
+    assert closed.errors.position < 0.1
