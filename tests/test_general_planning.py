@@ -57,7 +57,8 @@ def boxes(*specs):
 def few_boxes():
     """A 6 x 4 m room with three boxes between start and goal."""
     return Scene([0.0, 0.0], [6.0, 4.0], ROBOT,
-                 boxes(([2.0, 1.2], [0.4, 1.6]), ([3.2, 2.8], [0.4, 1.6]), ([4.4, 1.0], [0.6, 0.6])))
+                 boxes(([2.0, 1.2], [0.4, 1.6]), ([3.2, 2.8], [0.4, 1.6]),
+                       ([4.4, 1.0], [0.6, 0.6])))
 
 
 def problem(system, scene, start, goal, base=None, goal_base=None):
