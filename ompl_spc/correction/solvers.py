@@ -109,7 +109,7 @@ def solve_continued(model: StretchModel, residual: GoalResidual, low, high, stop
     Far goals are reached through intermediate ones (at most ``stage`` apart in distance),
     so each Newton solve starts close to its solution; it stops at a stage it cannot reach.
     Then, while the goal is not reached, Newton from ``restarts`` random factors in
-    [max(low, 0.5), 2] (seeded), and last scipy's least squares.
+    [max(low, 0.5), 2] within [low, high] (seeded), and last scipy's least squares.
     """
     group = model.group
     start = group.from_matrix(model.final(np.ones(len(model.indices))))
@@ -129,7 +129,8 @@ def solve_continued(model: StretchModel, residual: GoalResidual, low, high, stop
     for _ in range(restarts):
         if dist <= stop or (budget is not None and budget.exhausted()):
             break
-        start_c = rng.uniform(np.maximum(low, 0.5), np.maximum(np.maximum(low, 0.5), 2.0))
+        floor = np.maximum(low, 0.5)
+        start_c = np.clip(rng.uniform(floor, np.maximum(floor, 2.0)), low, high)
         trial = solve_newton(model, residual, low, high, stop, max_iter=60, c0=start_c,
                              give_up=False, budget=budget)
         if trial.distance < dist:
