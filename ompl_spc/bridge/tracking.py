@@ -37,7 +37,7 @@ from ..core.goal import Goal, GoalErrors
 from ..core.lie import stack
 from ..core.simulation import Disturbance, Simulation
 from ..core.trajectory import Trajectory
-from ..correction import CorrectionOptions, SearchOptions, SolverOptions, Status, correct
+from ..correction import CorrectionOptions, SearchOptions, Status, correct
 from .planners import plan as plan_with
 from .problem import Problem
 
@@ -288,11 +288,8 @@ class Tracker:
 
     @property
     def _correction_options(self) -> CorrectionOptions:
-        """A cycle's correction options.  The general form skips scipy's last resort: its
-        deformation bounds lie close to 1, and the random restarts before it can start
-        outside them (``correction.solvers.solve_continued``), which scipy refuses."""
-        solver = SolverOptions(last_resort=not self.problem.system.general)
-        return CorrectionOptions(solver, search=SearchOptions(share=0.5))
+        """A cycle's correction options."""
+        return CorrectionOptions(search=SearchOptions(share=0.5))
 
     def _follow(self, candidate: Candidate, input_knots, reference_times):
         """Adopt a corrected path; its knots' reference times follow from where each of
