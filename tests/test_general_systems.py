@@ -121,7 +121,10 @@ def test_deformation_keeps_each_pieces_end_base(label):
     moved = trajectory.stretched(indices, factors)
     fresh = Trajectory.create(trajectory.system, trajectory.start_fibre,
                               trajectory.start_base, moved.controls, moved.durations)
-    np.testing.assert_allclose(fresh.base_knots, trajectory.base_knots, atol=1e-8)
+    # at the piece's own sub-steps the end base is kept to the restoration's tolerance;
+    # integrated afresh (new sub-step counts) to the integrator's accuracy
+    np.testing.assert_allclose(moved.base_knots, trajectory.base_knots, atol=1e-10)
+    np.testing.assert_allclose(fresh.base_knots, trajectory.base_knots, atol=1e-6)
     assert gs.verified(trajectory, fresh, _goal(fresh)) == ""  # within every limit
     changed = np.any(np.abs(moved.controls - trajectory.controls) > 1e-9, axis=1) | (
         np.abs(moved.durations - trajectory.durations) > 1e-9)
