@@ -127,8 +127,9 @@ class Trajectory:
     def base_checkpoints(self):
         """(base states, for each the knot it ends at or the piece it ends in, plus one)
         where the base limits are checked: the knots in the paper's form (the base is
-        linear inside a piece), states every ``BASE_SAMPLE`` in the general form."""
-        if not self.system.general or not self.system.m:
+        linear inside a piece) and for one base variable (a scalar z' = f(z, u) with u
+        constant is monotone), states every ``BASE_SAMPLE`` otherwise."""
+        if not self.system.general or self.system.m <= 1:
             return self.base_knots, np.arange(self.n_pieces + 1)
         samples = self.sample(BASE_SAMPLE)
         return samples.base, samples.piece + (np.arange(len(samples.piece)) > 0)
