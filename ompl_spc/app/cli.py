@@ -17,7 +17,14 @@ from pathlib import Path
 from ..core.errors import InputError
 from ..formats.records import read_json_records
 from . import demos
-from .files import check_output, check_output_folder, write_json_records
+from .files import (
+    check_output,
+    check_output_folder,
+    checked_stdout,
+    flush_stdout,
+    write_json_records,
+    write_stdout,
+)
 from .interrupt import EXIT_INTERRUPTED, INTERRUPT
 from .progress import Progress
 
@@ -40,6 +47,14 @@ input or options (one line on stderr), 130 interrupted (Ctrl-C or SIGTERM; what
 was done is written).  'ompl-spc COMMAND --help' lists a command's options."""
 
 EXIT_OK, EXIT_UNSOLVED, EXIT_BAD_INPUT = 0, 1, 2
+HINT = "run 'ompl-spc --help', or try 'ompl-spc demo car-correction'"
+OUTPUT_HELP = {"simulate": "the states (final_state, states)",
+               "correct": "the correction result (success, trajectory, errors)",
+               "plan": "the plan result (solved, exact, trajectory, goal_error)",
+               "simplify": "the simplified result (trajectory, cost_before, cost_after)",
+               "track": "the tracking result (reached, final_state, errors)"}
+OUTPUT_FILE = (": a JSON file (JSON Lines for a .jsonl problem file), written atomically; "
+               "a device or FIFO is written in place (default: stdout)")
 OBJECTIVES = ("duration", "length")
 SEED_RANGE = 2**32
 MAX_STATES = 1_000_000  # states ``simulate --step`` may write for one trajectory
@@ -115,10 +130,54 @@ def _check_step(record, args):
                          f"(at most {MAX_STATES}): use --step >= {total / MAX_STATES:.3g}")
 
 
-def _simulate(record, args):
-    from ..formats import knot_states_json, parse_trajectory, state_json
+def _parse_simulate(record, args):
+    """The trajectory, checked as ``correct`` checks its own: controls and base within the
+    system's limits."""
+    from ..formats import parse_trajectory
+    from ..formats.trajectories import check_limits
 
     trajectory = parse_trajectory(record, "")
+    try:
+        check_limits(trajectory, "")
+    except InputError as err:  # its fields are ".controls[i]" at the top level
+        raise InputError(err.field.lstrip("."), err.reason) from None
+    return trajectory
+
+
+def _parse_correct(record, args):
+    from ..formats import parse_correction_problem
+
+    return parse_correction_problem(record)
+
+
+def _parse_planning(record, args):
+    from ..bridge.problem import parse_problem
+
+    return parse_problem(record)
+
+
+def _parse_simplify(record, args):
+    from ..formats import is_plan_result, parse_simplify_problem
+
+    planning = args.planning[record_number(args, record)] if is_plan_result(record) \
+        and args.planning else None
+    return parse_simplify_problem(record, planning)
+
+
+def parses_with(parse):
+    """``handler.parse(record, args)``: what ``_run_records`` calls on every record before
+    the first one runs (a bad line of a batch is found before any work); the handler then
+    gets what it returned."""
+    def mark(handler):
+        handler.parse = parse
+        return handler
+    return mark
+
+
+@parses_with(_parse_simulate)
+def _simulate(trajectory, args):
+    from ..formats import knot_states_json, state_json
+
     system = trajectory.system
     if args.step:
         samples = trajectory.sample(args.step)
@@ -130,26 +189,25 @@ def _simulate(record, args):
     return {"final_state": final, "states": states}, None
 
 
-def _correct(record, args):
+@parses_with(_parse_correct)
+def _correct(problem, args):
     from ..correction import CorrectionOptions, SolverOptions, correct
-    from ..formats import correction_result_json, parse_correction_problem
+    from ..formats import correction_result_json
 
-    problem = parse_correction_problem(record)
     options = CorrectionOptions(SolverOptions(method=args.method), seed=args.seed)
     work = {} if args.iterations is None else {"max_iterations": args.iterations}
     result = correct(problem.trajectory, problem.goal, problem.tolerance, scene=problem.scene,
-                     original=problem.original, options=options, time_limit=args.time_budget,
+                     original=problem.original, options=options, time_limit=args.time,
                      **work)
     verdict = None if result.success else f"{result.message} (stage {result.stage})"
     return correction_result_json(result), verdict
 
 
-def _plan(record, args):
+@parses_with(_parse_planning)
+def _plan(problem, args):
     from ..bridge.planners import plan
-    from ..bridge.problem import parse_problem
     from ..formats import plan_result_json
 
-    problem = parse_problem(record)
     work = {} if args.iterations is None else {"max_iterations": args.iterations}
     with INTERRUPT.flag_only():
         result = plan(problem, args.planner, args.time, stop=INTERRUPT,
@@ -170,13 +228,11 @@ def _plan_verdict(result, tolerance):
             f"{tolerance:g})")
 
 
-def _simplify(record, args):
+@parses_with(_parse_simplify)
+def _simplify(problem, args):
     from ..correction import simplify
-    from ..formats import is_plan_result, parse_simplify_problem, simplify_result_json
+    from ..formats import simplify_result_json
 
-    planning = args.planning[record_number(args, record)] if is_plan_result(record) \
-        and args.planning else None
-    problem = parse_simplify_problem(record, planning)
     work = {} if args.iterations is None else {"max_iterations": args.iterations}
     with INTERRUPT.flag_only():
         result = simplify(problem.trajectory, problem.goal, problem.tolerance,
@@ -216,18 +272,18 @@ def _pair_plans(record, args):
 MAX_ERROR_LINES = 2  # bad lines reported one by one; the rest in one summary line
 
 
-def _track(record, args):
-    from ..bridge.problem import parse_problem
+@parses_with(_parse_planning)
+def _track(problem, args):
     from ..bridge.tracking import TrackingOptions, track
     from ..formats import track_result_json
 
-    problem = parse_problem(record)
     options = TrackingOptions(period=args.period, replan_after=args.replan_after,
                               open_loop=args.open_loop, estimate=not args.no_estimate)
     with INTERRUPT.flag_only():
         try:
             result = track(problem, seed=args.seed, options=options,
-                           disturbance=problem.disturbance, stop=INTERRUPT)
+                           disturbance=problem.disturbance, stop=INTERRUPT,
+                           plan_time=args.time)
         except RuntimeError as err:  # no plan given and RRT-Correct found none
             return {"reached": False, "error": str(err)}, str(err)
     verdict = None if result.reached else (f"not reached: the final position is "
@@ -239,11 +295,14 @@ def _track(record, args):
 def _run_records(args, handler, check=None):
     """Each record of the problem file through ``handler``; results written in order.
 
-    ``handler(record, args)`` returns (result, verdict): verdict None when solved, else
-    why not.  ``check(record, args)`` runs on every record first: an option that cannot
-    work for some record stops the run before any work.  A bad record gets ``{"error":
-    ...}`` in its place; stderr names the first ``MAX_ERROR_LINES`` and counts the rest,
-    and one line counts the problems not solved, with the first one's reason.
+    ``check(record, args)`` runs on every record first: an option that cannot work for some
+    record stops the run before any work.  Then every record is parsed and checked
+    (``handler.parse``) before the first one runs: a bad record is reported at once and gets
+    ``{"error": ...}`` in its place, the others still run; stderr names the first
+    ``MAX_ERROR_LINES`` and counts the rest.  ``handler(problem, args)`` returns (result,
+    verdict): verdict None when solved, else why not; one line counts the problems not
+    solved, with the first one's reason.  A ``"module:factory"`` system is also looked for
+    in the problem file's folder.
     """
     try:
         records, is_lines = read_json_records(args.problem)
@@ -252,16 +311,59 @@ def _run_records(args, handler, check=None):
                 check(record, args)
     except InputError as err:
         return _bad_input(args.problem, err)
+    folder = _problem_folder_on_path(args.problem)
+    try:
+        return _run_parsed(args, handler, records, is_lines)
+    finally:
+        if folder is not None and folder in sys.path:
+            sys.path.remove(folder)
+
+
+def _problem_folder_on_path(problem):
+    """The problem file's folder, appended to ``sys.path`` (after the current folder and
+    ``PYTHONPATH``) when not there yet: where its ``"module:factory"`` systems are looked
+    for last.  Returns it when added."""
+    folder = os.path.dirname(os.path.abspath(problem))
+    if folder in sys.path or os.path.abspath(os.getcwd()) == folder:
+        return None
+    sys.path.append(folder)
+    return folder
+
+
+def _parse_all(args, handler, records, is_lines):
+    """Every record parsed (or its ``InputError``), before any work; the bad ones reported."""
+    parse = getattr(handler, "parse", None)
+    problems, bad = [], 0
+    for number, record in enumerate(records, 1):
+        if not isinstance(record, InputError) and parse is not None:
+            try:
+                record = parse(record, args)
+            except InputError as err:
+                record = err
+        if isinstance(record, InputError):
+            bad += 1
+            if bad <= MAX_ERROR_LINES:
+                where = f"line {number}: " if is_lines else ""
+                print(_error_line(args.problem, record, where), file=sys.stderr)
+        problems.append(record)
+    return problems, bad
+
+
+def _run_parsed(args, handler, records, is_lines):
+    problems, bad = _parse_all(args, handler, records, is_lines)
+    if not is_lines and bad:
+        return EXIT_BAD_INPUT
     progress = Progress(args.command, len(records), "problem",
                         quiet=getattr(args, "quiet", True))
-    results, status, bad, unsolved = [], EXIT_OK, 0, []
+    results, status, unsolved = [], EXIT_BAD_INPUT if bad else EXIT_OK, []
     try:
-        for number, record in enumerate(records, 1):
+        for number, (record, problem) in enumerate(zip(records, problems), 1):
             where = f"line {number}: " if is_lines else ""
+            if isinstance(problem, InputError):
+                results.append({"error": str(problem)})
+                continue
             try:
-                if isinstance(record, InputError):
-                    raise record
-                result, verdict = handler(record, args)
+                result, verdict = handler(problem, args)
             except InputError as err:
                 bad += 1
                 if bad <= MAX_ERROR_LINES:
@@ -399,10 +501,10 @@ def _benchmark(args):
                                     objective=args.optimize)
     finally:
         progress.close()
-    print(write_report(campaign, planners, problems, out, command))
+    report = write_report(campaign, planners, problems, out, command)
     written = ", ".join(str(p) for p in [*campaign.logs, campaign.database] if p)
-    print(f"{len(campaign.records)} runs; OMPL logs and database: {written or 'none'}; "
-          f"summary: {out / 'summary.md'}")
+    write_stdout(f"{report}\n{len(campaign.records)} runs; OMPL logs and database: "
+                 f"{written or 'none'}; summary: {out / 'summary.md'}\n")
     if campaign.interrupted:
         print(f"ompl-spc: interrupted after {len(campaign.records)} of {campaign.planned} runs; "
               "results written", file=sys.stderr)
@@ -417,8 +519,8 @@ def _demo(args):
     check_format(output)
     check_output(output)
     outcome = demos.run(args.name, output)
-    print(f"{args.name}: {outcome['message']}; figures saved to "
-          f"{', '.join(outcome['figures'])}")
+    write_stdout(f"{args.name}: {outcome['message']}; figures saved to "
+                 f"{', '.join(outcome['figures'])}\n")
     return EXIT_OK if outcome["success"] else EXIT_UNSOLVED
 
 
@@ -458,7 +560,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help=f"{reads}: a JSON file, or JSON Lines (one a line) when it ends "
                          "in .jsonl")
         sub.add_argument("-o", "--output", default=None, metavar="FILE",
-                         help="result file, written atomically (default: stdout)")
+                         help=OUTPUT_HELP.get(name, "the result") + OUTPUT_FILE)
         sub.set_defaults(handler=handler, check=None)
         return sub
 
@@ -481,16 +583,19 @@ def build_parser() -> argparse.ArgumentParser:
     cor.add_argument("--iterations", type=count, default=None, metavar="N",
                      help="solver iterations per problem: the work budget, which decides the "
                      "answer whatever the machine's speed (default: the library's, 5000)")
-    cor.add_argument("--time-budget", type=seconds, default=60.0, metavar="S",
-                     help="seconds per problem: a safety net far above the work")
+    cor.add_argument("--time", "--time-budget", dest="time", type=seconds, default=60.0,
+                     metavar="S", help="seconds per problem: a safety net far above the work "
+                     "(--iterations)")
     pln = command("plan", "PROBLEM", "plan with RRT-Correct or an OMPL control planner",
                   _plan, "planning problem")
-    pln.add_argument("--planner", default="rrt-correct", metavar="NAME",
+    pln.add_argument("--planner", "--planners", dest="planner", default="rrt-correct",
+                     metavar="NAME",
                      help="rrt-correct, rrt-correct-bi, rrt, kpiece, est, rrt+spc, kpiece+spc, "
                      "est+spc; RRT-Correct's planners take settings: "
                      "NAME:OPTION=VALUE[:OPTION=VALUE...]")
     pln.add_argument("--time", type=seconds, default=10.0, metavar="S",
-                     help="seconds per problem (RRT-Correct returns at its first exact path)")
+                     help="seconds per problem: the planner's budget (RRT-Correct returns at its "
+                     "first exact path, or after --iterations)")
     pln.add_argument("--iterations", type=count, default=None, metavar="N",
                      help="RRT-Correct's tree iterations per problem, a bound on its work "
                      "that does not depend on the machine's speed (default: until --time)")
@@ -533,6 +638,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="failed corrections in a row before replanning")
     trk.add_argument("--no-estimate", action="store_true",
                      help="correct with the nominal model (no online estimate of its error)")
+    trk.add_argument("--time", type=seconds, default=300.0, metavar="S",
+                     help="seconds the first plan may take when the problem has none: a "
+                     "safety net far above RRT-Correct's work")
     quiet(trk)
 
     from .benchmark import DEFAULT_PLANNERS, MAX_RUNS
@@ -545,13 +653,14 @@ def build_parser() -> argparse.ArgumentParser:
         "plots and a summary into the folder -o DIR", formatter_class=HelpFormatter)
     bench.add_argument("problem", metavar="PROBLEM_OR_SUITE",
                        help="planning problem file (.json, .jsonl) or suite name")
-    bench.add_argument("--planners", type=planner_list, default=list(DEFAULT_PLANNERS),
-                       metavar="A,B", help="comma-separated planner names (default: "
+    bench.add_argument("--planners", "--planner", dest="planners", type=planner_list,
+                       default=list(DEFAULT_PLANNERS), metavar="A,B",
+                       help="comma-separated planner names (default: "
                        f"{','.join(DEFAULT_PLANNERS)})")
     bench.add_argument("--runs", type=runs, default=10, metavar="N",
                        help=f"runs per planner and problem, at most {MAX_RUNS}")
     bench.add_argument("--time", type=seconds, default=10.0, metavar="S",
-                       help="seconds per run")
+                       help="seconds per run: each planner's budget")
     bench.add_argument("-o", "--out", "--output", dest="output", required=True,
                        metavar="DIR", help="new (or empty) folder for logs, database and plots")
     bench.add_argument("--force", action="store_true",
@@ -589,6 +698,9 @@ def _check_options(args):
     if getattr(args, "planner", None) is not None:
         from ..bridge.planners import check_planner_name, takes_iterations
 
+        if ":" not in args.planner.partition(",")[0] and "," in args.planner:
+            raise InputError("--planner", f"plan runs one planner, got {args.planner!r} "
+                             "(benchmark --planners A,B compares several)")
         check_planner_name(args.planner)
         if getattr(args, "iterations", None) is not None and not takes_iterations(args.planner):
             raise InputError("--iterations", "counts RRT-Correct's tree iterations: only "
@@ -606,13 +718,59 @@ def main(argv=None) -> int:
     runs in worker processes and has little to tear down; skipping its teardown would
     leave multiprocessing's semaphores to a warning.)
     """
-    args = build_parser().parse_args(argv)
-    status = _run(args)
+    parser = build_parser()
+    words = sys.argv[1:] if argv is None else list(argv)
+    if not words:  # bare ``ompl-spc``
+        sys.stderr.write(parser.format_usage())
+        print(f"ompl-spc: error: no command given: {HINT}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    args = argparse.Namespace(command=words[0])
+    try:
+        args = parser.parse_args(argv)
+        with checked_stdout():
+            status = _run(args)
+    except ModuleNotFoundError as err:  # an optional package missing: one line, exit 2
+        line = _missing_package(err, args)
+        if line is None:
+            raise
+        print(line, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:  # what print left in stdout's buffer: a full device or a closed pipe fails here
+        flush_stdout()
+    except InputError as err:
+        print(f"ompl-spc: error: {err}", file=sys.stderr)
+        status = EXIT_BAD_INPUT if status != EXIT_INTERRUPTED else status
     if status == EXIT_INTERRUPTED and argv is None and args.command != "benchmark":
-        sys.stdout.flush()
         sys.stderr.flush()
         os._exit(status)
     return status
+
+
+# optional packages a command may need: module -> (what it is for, pip package)
+PACKAGES = {"ompl": ("(OMPL's bindings)", "ompl"),
+            "fcl": ("for collisions with obstacles", "python-fcl"),
+            "scipy": ("(SciPy)", "scipy"), "numba": ("(Numba)", "numba"),
+            "matplotlib": ("for figures", "matplotlib"), "tqdm": ("for progress", "tqdm"),
+            "dask": ("for --cluster", "'ompl-spc[cluster]'"),
+            "distributed": ("for --cluster", "'ompl-spc[cluster]'")}
+
+
+def _missing_package(err: ModuleNotFoundError, args):
+    """One line naming a missing package and how to install it; None when the missing
+    module is not a package this program knows (a bug: its traceback is shown)."""
+    import re
+
+    name = err.name
+    if not name:  # a finder that raised without naming the module
+        found = re.search(r"module named '([^']+)'", str(err))
+        name = found.group(1) if found else ""
+    top = name.partition(".")[0]
+    if top not in PACKAGES:
+        return None
+    what, pip = PACKAGES[top]
+    where = f"{args.problem}: " if top == "fcl" and getattr(args, "problem", None) else ""
+    return (f"ompl-spc: error: {where}{args.command} needs the Python package {top!r} {what}, "
+            f"which is not installed: pip install {pip}")
 
 
 def _run(args) -> int:
@@ -622,13 +780,13 @@ def _run(args) -> int:
         print(f"ompl-spc: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     INTERRUPT.install()
-    if args.command in ("plan", "demo", "track"):
-        from ompl import util as ou
-
-        ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines go to stdout
-        if getattr(args, "seed", None) is not None:
-            ou.RNG.setSeed(args.seed + 1)  # before any planner or sampler exists
     try:
+        if args.command in ("plan", "demo", "track"):
+            from ompl import util as ou
+
+            ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines go to stdout
+            if getattr(args, "seed", None) is not None:
+                ou.RNG.setSeed(args.seed + 1)  # before any planner or sampler exists
         if hasattr(args, "run"):
             return args.run(args)
         return _run_records(args, args.handler, args.check)

@@ -90,6 +90,13 @@ def _import(name):
         sys.path.insert(0, here)
     try:
         module = importlib.import_module(module_name)
+    except ModuleNotFoundError as err:
+        missing = err.name or ""
+        if missing and not (module_name == missing or module_name.startswith(missing + ".")):
+            raise InputError("system", f"{module_name!r} (for {name!r}) imports {missing!r}, "
+                             "which is not installed") from None
+        raise InputError("system", f"cannot import {module_name!r} for {name!r}: no module "
+                         f"{missing or module_name!r} in {_searched(here)}") from None
     except Exception as err:
         raise InputError("system", f"cannot import {module_name!r} for {name!r}: "
                          f"{type(err).__name__}: {err}") from None
@@ -100,6 +107,28 @@ def _import(name):
     if not callable(factory):
         raise InputError("system", f"{module_name!r} has no factory {attribute!r}")
     return factory
+
+
+def _searched(here) -> str:
+    """Where a ``"module:factory"`` was looked for, in words: the current folder,
+    ``PYTHONPATH``, and the other folders on ``sys.path`` outside the Python installation
+    (the command line adds the problem file's folder)."""
+    pythonpath = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+    installed = tuple(os.path.join(os.path.abspath(p), "") for p in
+                      {sys.prefix, sys.base_prefix, sys.exec_prefix, sys.base_exec_prefix})
+    known = {os.path.abspath(p) for p in [here, *pythonpath]}
+    others = []
+    for entry in sys.path:
+        if not isinstance(entry, str) or not entry:
+            continue
+        folder = os.path.abspath(entry)
+        if folder not in known and not os.path.join(folder, "").startswith(installed) \
+                and folder not in others:
+            others.append(folder)
+    where = [f"the current folder {here}",
+             f"PYTHONPATH {os.pathsep.join(pythonpath)}" if pythonpath else
+             "PYTHONPATH (not set)", *others]
+    return ", ".join(where[:-1]) + " or " + where[-1]
 
 
 def make_system(name: str, limits=None, curvature=None) -> SymmetricSystem:
