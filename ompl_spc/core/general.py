@@ -32,7 +32,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .pieces import Pieces, one_step_count, step_count
+from .pieces import PROBES, Pieces, one_step_count, step_count
 
 STEP_AMOUNT = 0.07  # (turn rate + speed + |z'|) * h per sub-step at c = 1
 PROBE_STEPS = 8  # RK4 steps of the probe that sets a piece's sub-steps
@@ -165,8 +165,6 @@ class GeneralPieces(Pieces):
     def probes(system, base0, controls, durations):
         """Twists at ``PROBES`` evenly spaced times of each piece (n, PROBES, dim) and the
         times' spacing, along the integrated base."""
-        from .system import PROBES
-
         shape = np.shape(durations)
         base0, controls, durations = _rows(system, base0, controls, durations)
         n = durations.shape[0]

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 _MAX_STEPS = 2.0**40  # per piece: beyond anything integrable
+PROBES = 9  # points along a piece where the twist is sampled for step counts and speed bounds
 
 
 def step_count(amount):

@@ -30,13 +30,13 @@ import numpy as np
 
 from . import checks
 from .errors import InputError
+from .general import GeneralPieces
 from .lie import GROUPS
 from .magnus import MagnusPieces
-from .general import GeneralPieces
+from .pieces import PROBES
 from .planar import PlanarPieces
 
 OWN_INTEGRATORS = {"SE2": PlanarPieces}  # groups with an integrator of their own (else Magnus)
-PROBES = 9  # points along a piece where the twist is sampled for step counts and speed bounds
 _FRACTIONS = np.linspace(0.0, 1.0, PROBES)
 SPEED_MARGIN = 1.1  # factor on the sampled speed: a bound between the samples too
 
