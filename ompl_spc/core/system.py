@@ -271,9 +271,10 @@ class SymmetricSystem:
             if field == "frames":
                 width = 3 if self.group.name == "SE2" else 7
                 if out.ndim != 4 or out.shape[:2] != (2, 3) or out.shape[-1] != width:
+                    pose = "(x, y, theta)" if width == 3 else "(x, y, z, qw, qx, qy, qz)"
                     raise InputError("frames", f"returns shape {out.shape} for base states "
                                      f"of shape {z.shape}; expected (2, 3, p, {width}): p "
-                                     f"part poses {'(x, y, theta)' if width == 3 else '(x, y, z, qw, qx, qy, qz)'}")
+                                     f"part poses {pose}")
             elif out.shape != (2, 3, width):
                 raise InputError(field, f"returns shape {out.shape} for arguments of shape "
                                  f"{z.shape}{' and ' + str(u.shape) if self.general else ''};"
