@@ -28,11 +28,12 @@ def names() -> list[str]:
 
 def problems(source: str, option="problem") -> list[tuple[str, dict]]:
     """(name, problem JSON) pairs of a suite name, a problem file or a JSON Lines file."""
-    from ..formats.records import read_json_records
+    from ..formats.records import read_json_records, resolve_files
 
     folder = SUITES / source
     if folder.is_dir() and not Path(source).exists():
-        return [(p.stem, json.loads(p.read_text())) for p in sorted(folder.glob("*.json"))]
+        return [(p.stem, resolve_files(json.loads(p.read_text()), folder))
+                for p in sorted(folder.glob("*.json"))]
     path = Path(source)
     if not path.exists():
         raise InputError(option, f"{source!r} is neither a problem file nor a suite ("

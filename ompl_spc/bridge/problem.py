@@ -14,8 +14,8 @@ from ompl import control as oc
 
 from ..core import checks
 from ..core.errors import InputError
+from ..core.geometry import Scene
 from ..core.goal import Goal, GoalErrors
-from ..core.scene import Scene
 from ..core.simulation import Disturbance
 from ..core.system import SymmetricSystem
 from ..core.trajectory import Trajectory

@@ -28,8 +28,8 @@ from ompl import base as ob
 
 from ..core import checks
 from ..core.base_control import transition
+from ..core.geometry import Scene, Shape
 from ..core.goal import Goal
-from ..core.scene import Scene, Shape
 from ..core.trajectory import Trajectory
 from ..correction.budget import DEFAULT_ITERATIONS
 from .rrt_correct import (

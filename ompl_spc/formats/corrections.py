@@ -9,8 +9,8 @@ import numpy as np
 
 from ..core import checks
 from ..core.errors import InputError
+from ..core.geometry import Scene
 from ..core.goal import Goal
-from ..core.scene import Scene
 from ..core.trajectory import Trajectory
 from .records import one_record
 from .scenes import parse_scene

@@ -9,8 +9,8 @@ import numpy as np
 
 from ..core import checks
 from ..core.errors import InputError
+from ..core.geometry import Scene
 from ..core.goal import Goal
-from ..core.scene import Scene
 from ..core.simulation import Disturbance
 from ..core.system import SymmetricSystem
 from ..core.trajectory import Trajectory
@@ -60,8 +60,8 @@ def parse_planning_problem(obj) -> PlanningProblem:
     goal = parse_goal(system, obj["goal"])
     check_state(system, scene, start[0], start[1], "start")
     check_state(system, scene, goal.fibre, goal.base, "goal")
-    check_free(scene, start[0], "start")
-    check_free(scene, goal.fibre, "goal", goal.fixes_orientation)
+    check_free(scene, start[0], "start", base=start[1])
+    check_free(scene, goal.fibre, "goal", goal.fixes_orientation, goal.base)
     tolerance = checks.number(obj, "tolerance", "", default=DEFAULT_TOLERANCE, positive=True)
     plan = None
     if obj.get("plan") is not None:

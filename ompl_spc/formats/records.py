@@ -14,7 +14,9 @@ def read_json_records(path):
     """Problems from a JSON file, or one per line from a ``.jsonl`` file: (records, is_lines).
 
     In JSON Lines a line that is not JSON becomes an ``InputError`` in its place, so the
-    other lines still get their results in order; blank lines are skipped.
+    other lines still get their results in order; blank lines are skipped.  Mesh files
+    named relative to the problem file are made relative to the current folder
+    (``resolve_files``).
     """
     path = Path(path)
     try:
@@ -29,13 +31,13 @@ def read_json_records(path):
         for line in text.splitlines():
             if line.strip():
                 try:
-                    records.append(_loads(line))
+                    records.append(resolve_files(_loads(line), path.parent))
                 except InputError as err:
                     records.append(err)
         if not records:
             raise InputError("", f"{path} holds no problems (an empty JSON Lines file)")
         return records, True
-    return [_loads(text)], False
+    return [resolve_files(_loads(text), path.parent)], False
 
 
 def _loads(text):
@@ -59,3 +61,34 @@ def one_record(source) -> dict:
         if isinstance(source, InputError):
             raise source
     return checks.require_object(source, "")
+
+
+def resolve_files(record, folder):
+    """``record`` (a problem's JSON) with the relative mesh ``file``s of its scene made
+    relative to ``folder`` (the problem file's): what a problem file means by them."""
+    scene = record.get("scene") if isinstance(record, dict) else None
+    if not isinstance(scene, dict):
+        return record
+    robot = scene.get("robot")
+    shapes = [*(robot if isinstance(robot, list) else [robot]),
+              *(scene.get("obstacles") if isinstance(scene.get("obstacles"), list) else [])]
+    if not any(_relative_mesh(s) for s in shapes):
+        return record
+
+    def resolved(shape):
+        if not _relative_mesh(shape):
+            return shape
+        return {**shape, "file": os.path.normpath(Path(folder) / shape["file"])}
+
+    scene = dict(scene)
+    if "robot" in scene:
+        scene["robot"] = [resolved(s) for s in robot] if isinstance(robot, list) \
+            else resolved(robot)
+    if isinstance(scene.get("obstacles"), list):
+        scene["obstacles"] = [resolved(s) for s in scene["obstacles"]]
+    return {**record, "scene": scene}
+
+
+def _relative_mesh(shape) -> bool:
+    return isinstance(shape, dict) and shape.get("type") == "mesh" and \
+        isinstance(shape.get("file"), str) and not Path(shape["file"]).is_absolute()

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 from ..core import checks
 from ..core.errors import InputError
+from ..core.geometry import Scene
 from ..core.goal import Goal
-from ..core.scene import Scene
 from ..core.trajectory import Trajectory
 from ..correction.result import Status
 from .corrections import parse_correction_problem

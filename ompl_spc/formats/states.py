@@ -89,25 +89,28 @@ def check_state(system: SymmetricSystem, scene, fibre, base, where):
                          f"scene bounds")
 
 
-def check_free(scene, fibre, where, oriented=True):
-    """The robot at ``fibre`` touches no obstacle, or ``InputError`` naming the first it
-    touches.  A goal that leaves the orientation free fixes only a position: a round robot
-    (point, circle, sphere) is checked there, a box robot as a point at its centre (inside an
+def check_free(scene, fibre, where, oriented=True, base=None):
+    """The robot at ``fibre`` (and ``base``, for a robot of several parts) touches no
+    obstacle, or ``InputError`` naming the first it touches.  A goal that leaves the
+    orientation free fixes only a position: a round robot (point, circle, sphere) is checked
+    there, any other (a box, a mesh, several parts) as a point at its centre (inside an
     obstacle it collides at every orientation; otherwise some orientation may be free)."""
-    from ..core.scene import Scene, Shape
+    from ..core.geometry import Scene, Shape
 
     if scene is None or not scene.obstacles:
         return
-    robot = "robot" if scene.robot.type == "point" else f"{scene.robot.type} robot"
-    if not oriented and scene.robot.type == "box":
-        robot = "box robot's centre"
+    first = scene.parts[0]
+    robot = "robot" if first.type == "point" or len(scene.parts) > 1 else f"{first.type} robot"
+    if (not oriented and (len(scene.parts) > 1 or first.type in ("box", "mesh"))) or \
+            (len(scene.parts) > 1 and base is None):
+        robot = f"{robot}'s centre"
         scene = Scene(scene.bounds_low, scene.bounds_high, Shape("point"), scene.obstacles)
-    if bool(scene.valid(fibre)):
+    if bool(scene.valid(fibre, base)):
         return
     position = [round(float(p), 6) for p in np.real(np.reshape(fibre.translation, -1))]
     for i, obstacle in enumerate(scene.obstacles):
-        if not bool(Scene(scene.bounds_low, scene.bounds_high, scene.robot,
-                          [obstacle]).valid(fibre)):
+        if not bool(Scene(scene.bounds_low, scene.bounds_high, scene.robot, [obstacle],
+                          scene.frames).valid(fibre, base)):
             raise InputError(where, f"in collision: the {robot} at {position} touches "
                              f"scene.obstacles[{i}]")
     raise InputError(where, f"position {position} outside the scene bounds")
