@@ -4,7 +4,9 @@ Base (v, omega), controls (a, rho): v' = a, omega' = rho.
 
 - car (paper eq. 3), SE(2): x' = cos(theta) v, y' = sin(theta) v, theta' = omega v;
 - segway (section 7), SE(2): the same with theta' = omega;
-- needle (section 4), SE(3): body twist linear (0, 0, v), angular (curvature v, 0, omega).
+- needle (section 4), SE(3): body twist linear (0, 0, v), angular (curvature v, 0, omega);
+- dynamic_car (OMPL.app's DynamicCar, SPEC section 6), SE(2): base (v, phi) the speed and
+  steering angle, controls (a, rho) their rates, twist (v, 0, v tan(phi) / wheelbase).
 
 A factory takes a problem file's ``params`` (the needle's ``curvature``, and ``limits``
 overriding the defaults below) and returns the system.  Each twist carries its model
@@ -25,6 +27,8 @@ DEFAULT_LIMITS = {
     "car": {"v": (-1.0, 2.0), "omega": (-1.0, 1.0), "a": (-1.0, 1.0), "rho": (-1.0, 1.0)},
     "segway": {"v": (-1.0, 2.0), "omega": (-1.5, 1.5), "a": (-1.0, 1.0), "rho": (-1.0, 1.0)},
     "needle": {"v": (0.1, 2.0), "omega": (-3.0, 3.0), "a": (-1.0, 1.0), "rho": (-3.0, 3.0)},
+    "dynamic_car": {"v": (-1.0, 1.0), "phi": (-0.5236, 0.5236), "a": (-0.5, 0.5),
+                    "rho": (-0.0349, 0.0349)},  # OMPL.app's DynamicCar bounds
 }
 
 
@@ -81,6 +85,23 @@ def needle(params=None):
                    NEEDLE_DISTURBANCE, {"curvature": curvature, "limits": _json(limits)})
 
 
+def dynamic_car(params=None):
+    params = checks.require_object({} if params is None else params, "params")
+    checks.reject_unknown(params, ("wheelbase", "limits"), "params")
+    wheelbase = checks.number(params, "wheelbase", "params", default=1.0, positive=True)
+    limits = _limits("dynamic_car", params, ("v", "phi", "a", "rho"))
+
+    def twist(z):
+        v = z[..., 0]
+        return np.stack([v, np.zeros_like(v), v * np.tan(z[..., 1]) / wheelbase], -1)
+
+    try:
+        return SymmetricSystem("dynamic_car", "SE2", ("v", "phi"), CONTROLS, limits, twist,
+                               params={"wheelbase": wheelbase, "limits": _json(limits)})
+    except InputError as err:
+        raise InputError(f"params.{err.field}", err.reason) from None
+
+
 def _planar(name, twist, params):
     params = checks.require_object({} if params is None else params, "params")
     checks.reject_unknown(params, ("limits",), "params")
@@ -97,11 +118,11 @@ def _define(name, group, limits, twist, model, disturbance, params):
         raise InputError(f"params.{err.field}", err.reason) from None
 
 
-def _limits(name, params):
+def _limits(name, params, names=BASE + CONTROLS):
     """The defaults of ``name`` with the file's ``limits`` over them."""
     given = params.get("limits", {})
     checks.require_object(given, "params.limits")
-    checks.reject_unknown(given, BASE + CONTROLS, "params.limits")
+    checks.reject_unknown(given, names, "params.limits")
     out = dict(DEFAULT_LIMITS[name])
     for key in given:
         out[key] = tuple(checks.vector(given, key, 2, "params.limits"))
@@ -112,4 +133,4 @@ def _json(limits):
     return {name: list(interval) for name, interval in limits.items()}
 
 
-BUILTIN = {"car": car, "segway": segway, "needle": needle}
+BUILTIN = {"car": car, "segway": segway, "needle": needle, "dynamic_car": dynamic_car}
