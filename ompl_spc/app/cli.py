@@ -32,18 +32,21 @@ commands:
   simplify PROBLEM            make an exact path shorter, still exact (SPC)
   track PROBLEM               closed-loop tracking with SPC as feedback
   benchmark PROBLEM_OR_SUITE  OMPL Benchmark campaign: logs, database, summary
+  convert FILE.cfg            an OMPL.app problem file as a JSON planning problem
   demo NAME                   run a demo script and save its figures"""
 EPILOG = """\
 Files are JSON, or JSON Lines when they end in .jsonl (one problem a line, one
-result a line, in order).  Exit status: 0 solved, 1 valid but not solved, 2 bad
-input or options (one line on stderr), 130 interrupted (Ctrl-C or SIGTERM; what
-was done is written).  'ompl-spc COMMAND --help' lists a command's options."""
+result a line, in order); plan and benchmark also read OMPL.app's .cfg files.
+Exit status: 0 solved, 1 valid but not solved, 2 bad input or options (one line
+on stderr), 130 interrupted (Ctrl-C or SIGTERM; what was done is written).
+'ompl-spc COMMAND --help' lists a command's options."""
 
 EXIT_OK, EXIT_UNSOLVED, EXIT_BAD_INPUT = 0, 1, 2
 OBJECTIVES = ("duration", "length")
 SEED_RANGE = 2**32
 MAX_STATES = 1_000_000  # states ``simulate --step`` may write for one trajectory
 MAX_SECONDS = 1e6
+DEFAULT_RUNS, DEFAULT_TIME = 10, 10.0  # benchmark's --runs and --time
 
 
 # --- option types: each names its option and its range ----------------------------------
@@ -357,7 +360,6 @@ def planner_list(text):
 
 
 def _benchmark(args):
-    from ..bridge.planners import PLANNERS
     from ..bridge.problem import parse_problem
     from .benchmark import MAX_CAMPAIGN_RUNS, campaign_size, run_campaign
     from .benchmark_report import write_report
@@ -365,6 +367,7 @@ def _benchmark(args):
 
     problems = suite_problems(args.problem)
     source = Path(args.problem)
+    _benchmark_defaults(args, source)
     for number, (name, problem) in enumerate(problems, 1):
         try:
             parse_problem(problem)
@@ -375,7 +378,7 @@ def _benchmark(args):
                 where = [f"line {number}"] if source.suffix == ".jsonl" else []
             raise InputError(": ".join([args.problem, *where, *filter(None, [err.field])]),
                              err.reason) from None
-    planners = args.planners or [p for p in PLANNERS if not p.startswith("est+")]
+    planners = args.planners
     size = campaign_size(problems, planners, args.runs)
     if size > MAX_CAMPAIGN_RUNS:
         raise InputError("--runs", f"{len(problems)} problems x {len(planners)} planners x "
@@ -407,6 +410,51 @@ def _benchmark(args):
         print(f"ompl-spc: interrupted after {len(campaign.records)} of {campaign.planned} runs; "
               "results written", file=sys.stderr)
         return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
+def _benchmark_defaults(args, source):
+    """``--planners``, ``--runs`` and ``--time`` not given: a .cfg's [planner] and
+    [benchmark] (its unknown planners named on one line and skipped), else the defaults."""
+    from ..bridge.planners import PLANNERS, SETTABLE
+    from .benchmark import DEFAULT_PLANNERS
+
+    settings = {"time": None, "runs": None, "planners": None}
+    if source.suffix == ".cfg" and source.is_file():
+        from ..formats.cfg import cfg_benchmark
+
+        try:
+            settings = cfg_benchmark(source)
+        except InputError as err:
+            raise InputError(f"{source}: {err.field}", err.reason) from None
+        own = [p for p in PLANNERS if p not in SETTABLE and "+" not in p]  # OMPL's planners
+        known = [p for p in settings["planners"] if p in own]
+        skipped = [p for p in settings["planners"] if p not in known]
+        if skipped:
+            print(f"ompl-spc: {source}: [planner] skips {', '.join(skipped)}: not among the "
+                  f"OMPL control planners the ompl wheel can construct ({', '.join(own)})",
+                  file=sys.stderr)
+        settings["planners"] = ["rrt-correct", *known] if settings["planners"] else None
+    if args.planners is None:
+        args.planners = settings["planners"] or list(DEFAULT_PLANNERS)
+    args.runs = args.runs or settings["runs"] or DEFAULT_RUNS
+    args.time = args.time or settings["time"] or DEFAULT_TIME
+
+
+def _convert(args):
+    """``ompl-spc convert FILE.cfg``: the same problem as a JSON planning problem, its mesh
+    paths relative to the output's folder."""
+    from ..formats.cfg import cfg_problem
+
+    if Path(args.problem).suffix != ".cfg":
+        raise InputError("problem", f"{args.problem}: convert reads OMPL.app problem files "
+                         "(.cfg)")
+    try:
+        problem = cfg_problem(args.problem, Path(args.output).parent if args.output
+                              else Path.cwd())
+    except InputError as err:
+        return _bad_input(args.problem, err)
+    write_json_records([problem], False, args.output)
     return EXIT_OK
 
 
@@ -545,13 +593,16 @@ def build_parser() -> argparse.ArgumentParser:
         "plots and a summary into the folder -o DIR", formatter_class=HelpFormatter)
     bench.add_argument("problem", metavar="PROBLEM_OR_SUITE",
                        help="planning problem file (.json, .jsonl) or suite name")
-    bench.add_argument("--planners", type=planner_list, default=list(DEFAULT_PLANNERS),
+    bench.add_argument("--planners", type=planner_list, default=None,
                        metavar="A,B", help="comma-separated planner names (default: "
-                       f"{','.join(DEFAULT_PLANNERS)})")
-    bench.add_argument("--runs", type=runs, default=10, metavar="N",
-                       help=f"runs per planner and problem, at most {MAX_RUNS}")
-    bench.add_argument("--time", type=seconds, default=10.0, metavar="S",
-                       help="seconds per run")
+                       f"{','.join(DEFAULT_PLANNERS)}; for a .cfg, rrt-correct and the OMPL "
+                       "planners of its [planner])")
+    bench.add_argument("--runs", type=runs, default=None, metavar="N",
+                       help=f"runs per planner and problem, at most {MAX_RUNS} (default: "
+                       f"{DEFAULT_RUNS}, or a .cfg's run_count)")
+    bench.add_argument("--time", type=seconds, default=None, metavar="S",
+                       help=f"seconds per run (default: {DEFAULT_TIME:g}, or a .cfg's "
+                       "time_limit)")
     bench.add_argument("-o", "--out", "--output", dest="output", required=True,
                        metavar="DIR", help="new (or empty) folder for logs, database and plots")
     bench.add_argument("--force", action="store_true",
@@ -571,6 +622,15 @@ def build_parser() -> argparse.ArgumentParser:
                        "(default: this machine)")
     quiet(bench, "run")
     bench.set_defaults(run=_benchmark)
+
+    conv = commands.add_parser("convert", help="an OMPL.app problem file as a JSON planning "
+                               "problem", description="write an OMPL.app problem configuration "
+                               "(.cfg) as a JSON planning problem (mesh paths relative to the "
+                               "output's folder)", formatter_class=HelpFormatter)
+    conv.add_argument("problem", metavar="FILE.cfg", help="OMPL.app problem configuration")
+    conv.add_argument("-o", "--output", default=None, metavar="FILE",
+                      help="JSON file, written atomically (default: stdout)")
+    conv.set_defaults(run=_convert)
 
     demo = commands.add_parser("demo", help="run a demo and save its figures",
                                description="run a demo (a script in demos/) and save its "

@@ -11,7 +11,8 @@ from ..core.errors import InputError
 
 
 def read_json_records(path):
-    """Problems from a JSON file, or one per line from a ``.jsonl`` file: (records, is_lines).
+    """Problems from a JSON file, one per line from a ``.jsonl`` file, or the planning problem
+    of an OMPL.app ``.cfg`` (``cfg``): (records, is_lines).
 
     In JSON Lines a line that is not JSON becomes an ``InputError`` in its place, so the
     other lines still get their results in order; blank lines are skipped.  Mesh files
@@ -19,6 +20,10 @@ def read_json_records(path):
     (``resolve_files``).
     """
     path = Path(path)
+    if path.suffix == ".cfg":  # an OMPL.app problem configuration
+        from .cfg import cfg_problem
+
+        return [cfg_problem(path)], False
     try:
         text = path.read_text()
     except IsADirectoryError:

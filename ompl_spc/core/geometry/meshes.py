@@ -76,15 +76,15 @@ def _load(path, scale, field) -> Mesh:
     return Mesh(vertices, np.asarray(faces, dtype=np.int64), path, scale)
 
 
-def collada_up_axis(path) -> str:
+def collada_up_axis(path, field="file") -> str:
     """A COLLADA file's ``up_axis`` (``"Y_UP"`` when it names none)."""
     import collada
 
     try:
         return str(collada.Collada(str(path), ignore=[collada.DaeError]).assetInfo.upaxis)
-    except Exception as err:
-        raise InputError("", f"{path}: cannot read the COLLADA file ({type(err).__name__})") \
-            from None
+    except Exception as err:  # pycollada's own exceptions: not a COLLADA file it can read
+        raise InputError(field, f"{path}: cannot read the COLLADA file "
+                         f"({type(err).__name__})") from None
 
 
 def prism(kind, size, height) -> Mesh:
