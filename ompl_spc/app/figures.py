@@ -217,14 +217,16 @@ def draw_bounds(ax, low, high, **style):
 
 
 def draw_scene(ax, scene, bounds=True):
-    """Obstacles (2-D boxes and circles, 3-D spheres and boxes), one legend entry, and the
-    scene bounds."""
+    """Obstacles (2-D boxes and circles, 3-D spheres and boxes, meshes: in 2-D their
+    triangles seen from above, filled), one legend entry, and the scene bounds."""
     from matplotlib.patches import Circle, Polygon
 
     label = "obstacles"
     if scene.dim == 2:
         for obstacle in scene.obstacles:
-            if obstacle.type == "circle":
+            if obstacle.is_mesh:
+                _draw_footprint(ax, obstacle, label)
+            elif obstacle.type == "circle":
                 patch = Circle(obstacle.center, obstacle.radius, **OBSTACLE, label=label)
             else:
                 corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * obstacle.size / 2
@@ -237,6 +239,13 @@ def draw_scene(ax, scene, bounds=True):
         return
     u, w = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
     for obstacle in scene.obstacles:
+        if obstacle.is_mesh:
+            from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+            corners = obstacle.mesh.placed(obstacle.rotation(3), obstacle.center)
+            ax.add_collection3d(Poly3DCollection(corners[obstacle.mesh.faces], color="0.6",
+                                                 alpha=0.3, linewidth=0))
+            continue
         c = obstacle.center
         r = obstacle.radius if obstacle.type == "sphere" else float(np.max(obstacle.size)) / 2
         ax.plot_surface(c[0] + r * np.cos(u) * np.sin(w), c[1] + r * np.sin(u) * np.sin(w),
@@ -247,10 +256,27 @@ def draw_scene(ax, scene, bounds=True):
         draw_bounds(ax, scene.bounds_low, scene.bounds_high)
 
 
+def _draw_footprint(ax, obstacle, label):
+    """A mesh obstacle of a planar scene: its triangles seen from above, filled (one
+    collection: fast for thousands of triangles)."""
+    from matplotlib.collections import PolyCollection
+
+    from ..core.geometry.meshes import footprint
+
+    triangles = footprint(obstacle.mesh, obstacle.rotation(3), obstacle.center)
+    ax.add_collection(PolyCollection(triangles, facecolors=OBSTACLE["color"],
+                                     edgecolors=OBSTACLE["color"], linewidths=0.3,
+                                     zorder=OBSTACLE["zorder"], label=label))
+
+
 def scene_points(scene):
     """Points that bound the obstacles, for sizing axes."""
     out = []
     for o in scene.obstacles:
+        if o.is_mesh:
+            placed = o.mesh.placed(o.rotation(3), o.center)[:, :scene.dim]
+            out += [placed.min(axis=0), placed.max(axis=0)]
+            continue
         reach = o.radius if o.radius is not None else float(np.linalg.norm(o.size)) / 2
         out += [o.center - reach, o.center + reach]
     return np.array(out).reshape(-1, scene.dim)
