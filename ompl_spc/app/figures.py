@@ -226,7 +226,9 @@ def draw_scene(ax, scene, bounds=True):
         for obstacle in scene.obstacles:
             if obstacle.is_mesh:
                 _draw_footprint(ax, obstacle, label)
-            elif obstacle.type == "circle":
+                label = None
+                continue
+            if obstacle.type == "circle":
                 patch = Circle(obstacle.center, obstacle.radius, **OBSTACLE, label=label)
             else:
                 corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * obstacle.size / 2

@@ -124,6 +124,10 @@ def _mesh(spec, dim, role, offset, where) -> Shape:
     file = spec.get("file")
     if not isinstance(file, str) or not file:
         raise InputError(f"{where}.file", "must name a mesh file")
+    origin = spec.get("origin")
+    if origin not in (None, "mean"):
+        raise InputError(f"{where}.origin", f"must be \"mean\" (or left out: the file's "
+                         f"origin), got {origin!r}")
     scale = spec.get("scale", 1.0)
     if checks.is_number(scale):
         scale = [float(scale)] * 3
@@ -135,10 +139,6 @@ def _mesh(spec, dim, role, offset, where) -> Shape:
     position = np.array(checks.vector(pose, "position", 3, f"{where}.pose")
                         if "position" in pose else [0.0, 0.0, 0.0])
     orientation = _quaternion(pose, "orientation", f"{where}.pose")
-    origin = spec.get("origin")
-    if origin not in (None, "mean"):
-        raise InputError(f"{where}.origin", f"must be \"mean\" (or left out: the file's "
-                         f"origin), got {origin!r}")
     if origin == "mean":
         shape = Shape("mesh", position, orientation=orientation, mesh=mesh)
         mean = mesh.placed(*shape.local_transform(3)).mean(axis=0)
