@@ -141,7 +141,8 @@ def _mesh(spec, dim, role, offset, where) -> Shape:
     orientation = _quaternion(pose, "orientation", f"{where}.pose")
     if origin == "mean":
         shape = Shape("mesh", position, orientation=orientation, mesh=mesh)
-        mean = mesh.placed(*shape.local_transform(3)).mean(axis=0)
+        rot, trans = shape.local_transform(3)
+        mean = (mesh.listed @ rot.T + trans).mean(axis=0)
         if dim == 2:
             mean[2] = 0.0
         position = position - mean

@@ -24,12 +24,19 @@ CIRCLE_SIDES = 64  # a circle prism's polygon (circumscribed: distances to it ar
 @dataclass(frozen=True, eq=False)
 class Mesh:
     """Triangles: ``vertices`` (V, 3) already scaled, ``faces`` (F, 3) indices; ``path`` the
-    file they came from (None when made in memory) and the ``scale`` it was read at."""
+    file they came from (None when made in memory) and the ``scale`` it was read at;
+    ``listed`` the vertices as the file lists them (scaled; a COLLADA file's position
+    arrays, duplicates kept, which trimesh merges), for a mean-of-vertices origin."""
 
     vertices: np.ndarray
     faces: np.ndarray
     path: str | None = None
     scale: tuple = (1.0, 1.0, 1.0)
+    listed: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.listed is None:
+            object.__setattr__(self, "listed", self.vertices)
 
     @functools.cached_property
     def bvh(self):
@@ -73,7 +80,21 @@ def _load(path, scale, field) -> Mesh:
     vertices = np.asarray(loaded.vertices, dtype=float) * np.array(scale)
     if not np.all(np.isfinite(vertices)):
         raise InputError(field, f"{path}: has vertices that are not finite numbers")
-    return Mesh(vertices, np.asarray(faces, dtype=np.int64), path, scale)
+    listed = _collada_positions(path) * np.array(scale) if path.lower().endswith(".dae") \
+        else vertices
+    return Mesh(vertices, np.asarray(faces, dtype=np.int64), path, scale, listed)
+
+
+def _collada_positions(path) -> np.ndarray:
+    """A COLLADA file's vertex positions as its geometries list them (placed by the scene's
+    nodes), duplicates kept."""
+    import collada
+
+    document = collada.Collada(path, ignore=[collada.DaeError])
+    arrays = [np.asarray(primitive.vertex, dtype=float).reshape(-1, 3)
+              for geometry in document.scene.objects("geometry")
+              for primitive in geometry.primitives() if primitive.vertex is not None]
+    return np.concatenate(arrays) if arrays else np.empty((0, 3))
 
 
 def collada_up_axis(path, field="file") -> str:
