@@ -19,6 +19,8 @@ DESCRIPTIONS = {
     "segway": "segway among 10 boxes in 20 x 20 m",
     "needle": "needle among 8 spheres in an 8 m cube, full-pose goal towards a corner",
     "needle-point": "the needle scenes with point goals (position only)",
+    "meshes": "mesh worlds (examples/meshes/): a car out of a bug trap and into a parking "
+              "garage, the needle through holes in two tissue slabs",
 }
 
 
