@@ -20,6 +20,7 @@ on these worlds.  Run: ``python examples/meshes/make_meshes.py``.
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -46,7 +47,14 @@ def write_collada(mesh, path):
     placed = mesh.copy()
     placed.apply_transform(TO_FILE)
     text = trimesh.exchange.dae.export_collada(placed).decode()
+    text = re.sub(r"<(created|modified)>[^<]*<", r"<\1>2024-01-01T00:00:00<", text)  # same bytes
+    text = re.sub(r'(id|name|url|source|symbol|target)="#?[0-9a-f]{32}', _stable, text)
     path.write_text(text.replace("<up_axis>Y_UP</up_axis>", "<up_axis>Z_UP</up_axis>"))
+
+
+def _stable(match):
+    """trimesh names its one material by a random id: the same name every run."""
+    return match.group(0)[:-32] + "material0"
 
 
 BUGTRAP = [(-6, -6, 6, -5), (-6, 5, 6, 6), (-6, -6, -5, 6),  # bottom, top, back
@@ -60,10 +68,10 @@ GARAGE_WALLS = [(-10, -8, 10, -7.5), (-10, 7.5, 10, 8), (-10, -8, -9.5, 8), (9.5
 
 
 def tissue():
-    """Two slabs across the needle's way (z = 2 and 4), each with a 1.2 m square hole."""
+    """Two slabs across the needle's way (z = 2 and 4), each with a 2 m square hole."""
     slabs = []
-    for z, (hx, hy) in ((2.0, (0.0, 0.0)), (4.0, (0.6, 0.4))):
-        h = 0.6  # half the hole
+    for z, (hx, hy) in ((2.0, (0.0, 0.0)), (4.0, (0.3, 0.2))):
+        h = 1.0  # half the hole
         rects = [(-3, -3, 3, hy - h), (-3, hy + h, 3, 3), (-3, hy - h, hx - h, hy + h),
                  (hx + h, hy - h, 3, hy + h)]
         slabs.append(walls(rects, height=0.3, base=z - 0.15))
@@ -126,7 +134,7 @@ def main():
                                         "robot": {"type": "point"},
                                         "obstacles": [mesh("tissue.stl")]},
             {"position": [0.0, 0.0, 0.0], "orientation": [1.0, 0.0, 0.0, 0.0], "v": 1.0,
-             "omega": 0.0}, {"position": [0.6, 0.4, 5.0]}, params={"curvature": 0.2})
+             "omega": 0.0}, {"position": [0.3, 0.2, 5.0]}, params={"curvature": 0.2})
 
 
 if __name__ == "__main__":
