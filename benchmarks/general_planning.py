@@ -27,7 +27,7 @@ from ompl_spc.core.base_control import base_path_within
 from ompl_spc.core.goal import Goal
 from ompl_spc.core.lie import SE2
 from ompl_spc.core.registry import system_from
-from ompl_spc.core.scene import Scene, Shape
+from ompl_spc.core.geometry import Scene, Shape
 from ompl_spc.core.trajectory import Trajectory
 
 TOLERANCE = 0.02

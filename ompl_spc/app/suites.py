@@ -19,6 +19,8 @@ DESCRIPTIONS = {
     "segway": "segway among 10 boxes in 20 x 20 m",
     "needle": "needle among 8 spheres in an 8 m cube, full-pose goal towards a corner",
     "needle-point": "the needle scenes with point goals (position only)",
+    "meshes": "mesh worlds (examples/meshes/): a car out of a bug trap and into a parking "
+              "garage, the needle through holes in two tissue slabs",
 }
 
 
@@ -28,11 +30,12 @@ def names() -> list[str]:
 
 def problems(source: str, option="problem") -> list[tuple[str, dict]]:
     """(name, problem JSON) pairs of a suite name, a problem file or a JSON Lines file."""
-    from ..formats.records import read_json_records
+    from ..formats.records import read_json_records, resolve_files
 
     folder = SUITES / source
     if folder.is_dir() and not Path(source).exists():
-        return [(p.stem, json.loads(p.read_text())) for p in sorted(folder.glob("*.json"))]
+        return [(p.stem, resolve_files(json.loads(p.read_text()), folder))
+                for p in sorted(folder.glob("*.json"))]
     path = Path(source)
     if not path.exists():
         raise InputError(option, f"{source!r} is neither a problem file nor a suite ("
