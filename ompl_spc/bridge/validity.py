@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
-
 import numpy as np
 
 from .spaces import state_to_fibre_base
@@ -34,13 +32,7 @@ def make_validity_checker(state_space, system, scene):
 
 def scene_validity(scene, system):
     """``valid(fibre, base)`` of a scene: a robot of several parts (``system.frames``) is
-    placed by its base, where the scene takes one (``Scene.valid(fibre, base)``); else the
-    fibre alone decides."""
+    placed by its base; one part by the fibre alone."""
     if system.frames is not None:
-        try:
-            parameters = inspect.signature(scene.valid).parameters
-        except (TypeError, ValueError):
-            parameters = {}
-        if "base" in parameters:
-            return lambda fibre, base: scene.valid(fibre, base)
+        return scene.valid
     return lambda fibre, base: scene.valid(fibre)

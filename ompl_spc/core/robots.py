@@ -148,7 +148,7 @@ def dynamic_car(params=None):
         return np.stack([v, np.zeros_like(v), turn_scale * v * np.tan(z[..., 1]) / wheelbase],
                         -1)
     try:
-        return SymmetricSystem("dynamic_car", "SE2", ("v", "phi"), ("a", "dphi"), limits, twist,
+        return SymmetricSystem("dynamic_car", "SE2", ("v", "phi"), ("a", "rho"), limits, twist,
                                model=APP_MODEL, disturbance=APP_DISTURBANCE, params=params)
     except InputError as err:
         raise InputError(f"params.{err.field}", err.reason) from None
@@ -158,7 +158,7 @@ APP_LIMITS = {  # OMPL.app's bounds
     "kinematic_car": {"v": (-5.0, 5.0), "steer": (-0.5236, 0.5236)},
     "unicycle": {"v": (-0.5, 0.5), "omega": (-0.5, 0.5)},
     "dynamic_car": {"v": (-1.0, 1.0), "phi": (-0.5236, 0.5236), "a": (-0.5, 0.5),
-                    "dphi": (-0.0349, 0.0349)},
+                    "rho": (-0.0349, 0.0349)},
 }
 APP_MODEL = {"speed_scale": 1.0, "turn_scale": 1.0}  # slip
 APP_DISTURBANCE = {"control_noise": (0.02, 0.01), "control_bias": (0.01, 0.005),
