@@ -224,3 +224,39 @@ else:
 """
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
+
+
+# --- one vocabulary ----------------------------------------------------------------------
+def test_bare_command_prints_the_usage_and_a_hint():
+    code, out, err = run()
+    assert code == 2 and out == "" and "Traceback" not in err
+    assert err.startswith("usage: ompl-spc")
+    assert "ompl-spc --help" in err and "ompl-spc demo car-correction" in err
+
+
+def test_time_planner_and_output_in_every_command_that_takes_them():
+    from ompl_spc.app.cli import build_parser
+
+    parser = build_parser()
+    for command in ("correct", "plan", "simplify", "track"):
+        assert parser.parse_args([command, "p.json", "--time", "7"]).time == 7.0
+    assert parser.parse_args(["correct", "p.json", "--time-budget", "7"]).time == 7.0
+    assert parser.parse_args(["benchmark", "p.json", "-o", "d", "--time", "7"]).time == 7.0
+    assert parser.parse_args(["plan", "p.json", "--planners", "rrt"]).planner == "rrt"
+    assert parser.parse_args(["benchmark", "p.json", "-o", "d", "--planner",
+                              "rrt"]).planners == ["rrt"]
+    helps = {}
+    for command in ("simulate", "correct", "plan", "simplify", "track", "benchmark", "demo"):
+        code, usage, _ = run(command, "--help")
+        assert code == 0 and "-o" in usage
+        text = " ".join(usage.split())
+        helps[command] = text[text.index("-o "):][:60]
+        if command not in ("simulate", "demo"):
+            assert "--time S" in text and ("budget" in text or "safety net" in text), text
+    assert len(set(helps.values())) == len(helps), helps  # each says what it writes
+
+
+def test_plan_runs_one_planner():
+    code, _, err = run("plan", ROOT / "examples" / "plan_car.json", "--planners", "rrt,kpiece")
+    assert code == 2 and "--planner" in err and "one planner" in err
+    assert "Traceback" not in err and err.count("\n") == 1

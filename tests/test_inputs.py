@@ -230,3 +230,76 @@ def test_a_checked_problem_plans():
     ss.solve(20.0)
     found = problem.check(ompl_spc.path_to_trajectory(CAR, ss.getSolutionPath()))
     assert found.exact and found.collision_free
+
+
+# --- every command checks what it reads the same way --------------------------------------
+def test_simulate_refuses_controls_outside_the_limits_as_correct_does(tmp_path):
+    problem = json.loads((EXAMPLES / "correct_car.json").read_text())
+    problem["trajectory"]["controls"][1] = [50.0, 0.0]
+    trajectory, whole = tmp_path / "t.json", tmp_path / "p.json"
+    trajectory.write_text(json.dumps(problem["trajectory"]))
+    whole.write_text(json.dumps(problem))
+    code, out, err = run("simulate", trajectory)
+    one_line(code, err, "t.json", "controls[1]", "outside the limits")
+    assert out == ""
+    code, _, err = run("correct", whole)
+    one_line(code, err, "p.json", "trajectory.controls[1]", "outside the limits")
+
+
+def test_a_batch_is_checked_whole_before_the_first_problem_runs(tmp_path):
+    good = json.loads((EXAMPLES / "plan_car_free.json").read_text())
+    bad = {**good, "goal": {**good["goal"], "x": "far"}}
+    path = tmp_path / "p.jsonl"
+    path.write_text(f"{json.dumps(good)}\n{json.dumps(bad)}\n")
+    code, out, err = run("plan", path, "--time", "5")
+    assert code == 2 and "Traceback" not in err, err
+    lines = err.splitlines()
+    error = next(i for i, line in enumerate(lines) if "line 2: goal.x" in line)
+    progress = next(i for i, line in enumerate(lines) if "problem 1 of 2" in line)
+    assert error < progress, err  # found before line 1 was planned
+    results = [json.loads(line) for line in out.splitlines()]
+    assert len(results) == 2 and "trajectory" in results[0] and "goal.x" in results[1]["error"]
+
+
+HIDE = """
+import importlib.abc, sys
+HIDDEN = {hidden!r}
+class Hide(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path=None, target=None):
+        if name.partition(".")[0] in HIDDEN:
+            raise ModuleNotFoundError(f"No module named {{name!r}}", name=name)
+sys.meta_path.insert(0, Hide())
+from ompl_spc.app.cli import main
+sys.exit(main({argv!r}))
+"""
+
+
+@pytest.mark.parametrize("hidden, argv, pip", [
+    ("ompl", ["plan", str(PLAN)], "pip install ompl"),
+    ("ompl", ["demo", "car-correction", "-o", "figure.png"], "pip install ompl"),
+    ("ompl", ["benchmark", "fig10", "--planners", "rrt", "-o", "out"], "pip install ompl"),
+    ("fcl", ["correct", str(EXAMPLES / "correct_car_obstacles.json")],
+     "pip install python-fcl"),
+])
+def test_a_missing_optional_package_is_one_line_naming_it(tmp_path, hidden, argv, pip):
+    proc = subprocess.run([sys.executable, "-c", HIDE.format(hidden=[hidden], argv=argv)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    one_line(proc.returncode, proc.stderr, f"needs the Python package {hidden!r}", pip)
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_factory_beside_the_problem_file_is_found(tmp_path):
+    folder = tmp_path / "models"
+    folder.mkdir()
+    (folder / "mymodels.py").write_text((EXAMPLES / "custom_system" / "mymodels.py").read_text())
+    problem = (EXAMPLES / "custom_system" / "correct_spacecraft.json").read_text()
+    (folder / "p.json").write_text(problem)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    code, out, err = run("correct", folder / "p.json", cwd=elsewhere)
+    assert code == 0, err
+    assert json.loads(out)["success"]
+    (folder / "q.json").write_text(problem.replace("mymodels:", "nomodels:"))
+    code, _, err = run("correct", folder / "q.json", cwd=elsewhere)
+    one_line(code, err, "q.json", "system", "cannot import 'nomodels'",
+             f"the current folder {elsewhere}", "PYTHONPATH", str(folder))

@@ -810,6 +810,8 @@ def main(argv=None) -> int:
 PACKAGES = {"ompl": ("(OMPL's bindings)", "ompl"),
             "fcl": ("for collisions with obstacles", "python-fcl"),
             "scipy": ("(SciPy)", "scipy"), "numba": ("(Numba)", "numba"),
+            "trimesh": ("for mesh obstacles", "trimesh"),
+            "collada": ("for COLLADA (.dae) meshes", "pycollada"),
             "matplotlib": ("for figures", "matplotlib"), "tqdm": ("for progress", "tqdm"),
             "dask": ("for --cluster", "'ompl-spc[cluster]'"),
             "distributed": ("for --cluster", "'ompl-spc[cluster]'")}
