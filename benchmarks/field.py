@@ -8,11 +8,13 @@ with ``Trajectory.create``, the goal at the problem's tolerance, controls and ba
 limits, ``scene.trajectory_valid``, and dynobench's weighted goal distance < 0.03) and prints
 per scene and planner: exact runs, the median time to the first exact path (a run without
 one counts as never), the median first cost (path duration, s) and, with ``--optimize
-duration`` (anytime: plans on until ``--time``), the median final cost.
+duration`` (anytime: plans on until ``--time``), the median final cost; ``--polish`` spends
+what is left of ``--time`` after the planner returned (RRT-Correct-Bi returns after one
+simplification of its first path) simplifying the path again, every result re-verified.
 
     python benchmarks/field.py [--seeds 5] [--time 30] [--variants] [--optimize duration]
                                [--planners rrt-correct-bi,rrt-correct] [--scenes kink_0,...]
-                               [--json FILE]
+                               [--polish] [--json FILE]
 
 A progress line per run goes to stderr, the table to stdout.  The first run of a process
 compiles numba's kernels: a short warm-up plan precedes the measured runs (``--no-warmup``
@@ -103,9 +105,29 @@ def verify(problem, trajectory):
     return True, "exact", dyno
 
 
-def run(path: Path, planner: str, seed: int, seconds: float, objective):
+def polish(problem, trajectory, seconds, objective, seed):
+    """``trajectory`` simplified again and again (a new seed each time) for ``seconds``:
+    the cheapest exact result (re-verified here) and the number of simplifications."""
+    from ompl_spc.correction import simplify
+
+    deadline = time.perf_counter() + seconds
+    best, cost, rounds = trajectory, trajectory.duration, 0
+    while time.perf_counter() < deadline - 0.05:
+        rounds += 1
+        result = simplify(best, problem.goal, problem.tolerance, scene=problem.scene,
+                          objective=objective, max_iterations=None,
+                          time_limit=max(deadline - time.perf_counter(), 0.05),
+                          seed=seed * 1000 + rounds)
+        if result.success and result.trajectory.duration < cost - 1e-9 \
+                and verify(problem, result.trajectory)[0]:
+            best, cost = result.trajectory, result.trajectory.duration
+    return best, rounds
+
+
+def run(path: Path, planner: str, seed: int, seconds: float, objective, polished=False):
     """One run: a dict of what was measured."""
     problem = ompl_spc.load_problem(path)
+    began = time.perf_counter()
     result = plan(problem, planner, seconds, objective=objective, seed=seed)
     out = {"scene": path.stem, "planner": planner, "seed": seed, "time_s": result.time_s,
            "solved": bool(result.solved), "has_path": result.has_path, "exact": False,
@@ -127,6 +149,11 @@ def run(path: Path, planner: str, seed: int, seconds: float, objective):
                                                                          duration)
         out.update(first_time=first_time, first_cost=first_cost, final_cost=duration,
                    improvements=improvements)
+        left = seconds - (time.perf_counter() - began)
+        if polished and left > 0.1:
+            best, rounds = polish(problem, result.trajectory, left, objective, seed)
+            out.update(planner_final_cost=duration, final_cost=best.duration,
+                       polish_rounds=rounds, time_s=time.perf_counter() - began)
     return out
 
 
@@ -224,6 +251,9 @@ def main():
                         help="also the generated variants (examples/suites/dynobench-variants)")
     parser.add_argument("--optimize", choices=("duration", "length"), default=None,
                         help="anytime: plan until --time, report the final cost too")
+    parser.add_argument("--polish", action="store_true",
+                        help="with --optimize: spend what is left of --time (RRT-Correct-Bi "
+                             "returns after one simplification) simplifying the path again")
     parser.add_argument("--json", type=Path, default=None, help="write every run here")
     parser.add_argument("--no-warmup", action="store_true")
     args = parser.parse_args()
@@ -240,6 +270,8 @@ def main():
         if missing:
             parser.error(f"--scenes: no scene {', '.join(sorted(missing))}")
     planners = args.planners.split(",")
+    if args.polish and not args.optimize:
+        parser.error("--polish needs --optimize")
     if not args.no_warmup:
         print(f"warm-up: {warm_up(planners[0]):.1f} s", file=sys.stderr, flush=True)
 
@@ -248,7 +280,7 @@ def main():
     for path in paths:
         for planner in planners:
             for seed in range(args.first_seed, args.first_seed + args.seeds):
-                r = run(path, planner, seed, args.time, args.optimize)
+                r = run(path, planner, seed, args.time, args.optimize, args.polish)
                 runs.append(r)
                 first = (f"first {r['first_time']:.2f} s cost {r['first_cost']:.1f}"
                          if r["exact"] else r["reason"])
@@ -261,6 +293,7 @@ def main():
 
     print(f"# benchmarks/field.py --seeds {args.seeds} --time {args.time:g}"
           + (f" --optimize {args.optimize}" if args.optimize else "")
+          + (" --polish" if args.polish else "")
           + (" --variants" if args.variants else ""))
     print("# exact: verified exact runs / runs; t_first: median s to the first exact path "
           "(a run without one: never); cost1 / final: median duration s of the first / final "
