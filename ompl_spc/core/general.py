@@ -153,7 +153,7 @@ class GeneralPieces(Pieces):
 
     def __init__(self, system, base0, controls, durations, substeps):
         super().__init__(system, base0, controls, durations, substeps)
-        self._offsets = np.zeros((self.count, system.k + 1))  # restorations' last offsets
+        self._offsets = np.zeros((self.count, system.window * (system.k + 1)))  # restorations
         self._last = (None, None)  # (c, parameters) of the last ``deformed``
 
     @staticmethod
@@ -217,37 +217,66 @@ class GeneralPieces(Pieces):
 
     # --- the deformation ----------------------------------------------------------------
     @cached_property
+    def window_parts(self):
+        """(controls (n, w, k), durations (n, w), sub-steps (n, w), whether the window is
+        whole (n,)) of the window of ``system.window`` pieces each piece starts."""
+        w = self.system.window
+        index = np.arange(self.count)[:, None] + np.arange(w)
+        whole = index[:, -1] < self.count
+        index = np.minimum(index, self.count - 1)
+        return self.controls[index], self.durations[index], self.substeps[index], whole
+
+    @cached_property
     def scale(self):
-        """Per piece and parameter (controls, then duration): the unit of scaled coordinates."""
+        """Per window and parameter (each piece's controls, then its duration): the unit of
+        scaled coordinates."""
         low, high = self.system.limits.control_bounds()
         half = 0.5 * (high - low)
         half = np.where(np.isfinite(half) & (half > 0), half, 1.0)
-        d = np.where(self.durations > 1e-9, self.durations, 1e-3)
-        return np.concatenate([np.broadcast_to(half, (self.count, self.system.k)), d[:, None]],
-                              axis=1)
+        controls, durations, _, _ = self.window_parts
+        d = np.where(durations > 1e-9, durations, 1e-3)
+        return np.concatenate([np.broadcast_to(half, controls.shape), d[..., None]],
+                              axis=2).reshape(self.count, -1)
 
     @cached_property
     def parameters(self):
-        """(controls, duration) of every piece, (n, k + 1)."""
-        return np.concatenate([self.controls, self.durations[:, None]], axis=1)
+        """(controls, duration) of every piece of every window, (n, w (k + 1))."""
+        controls, durations, _, _ = self.window_parts
+        return np.concatenate([controls, durations[..., None]], axis=2).reshape(self.count, -1)
+
+    def split(self, parameters):
+        """(controls (rows, w, k), durations (rows, w)) of window parameters."""
+        p = parameters.reshape(len(parameters), self.system.window, self.system.k + 1)
+        return p[..., :-1], np.maximum(p[..., -1], 0.0)
 
     def _evaluate(self, parameters, fibre=True, owner=slice(None), base=True):
-        """End bases and transforms of the pieces ``owner`` with other parameters."""
-        return integrate(self.system, self.base0[owner], parameters[:, :-1],
-                         np.maximum(parameters[:, -1], 0.0), self.substeps[owner], fibre, base)
+        """End bases and transforms of the windows ``owner`` with other parameters."""
+        controls, durations = self.split(parameters)
+        substeps = self.window_parts[2][owner]
+        z, moved = self.base0[owner], None
+        with np.errstate(invalid="ignore", over="ignore"):  # far deformations: refused later
+            for j in range(self.system.window):
+                last = j == self.system.window - 1
+                z, step = integrate(self.system, z, controls[:, j], durations[:, j],
+                                    substeps[:, j], fibre, base or not last)
+                moved = step if moved is None or step is None else moved.compose(step)
+        return z, moved
 
     @cached_property
     def _free(self):
-        """Parameters that may move (n, k + 1): controls not at a limit, and the duration."""
+        """Parameters that may move (n, w (k + 1)): controls not at a limit, durations."""
         low, high = self.system.limits.control_bounds()
         margin = 1e-9 * np.maximum(high - low, 1.0)
-        inside = (self.controls > low + margin) & (self.controls < high - margin)
-        return np.concatenate([inside, np.ones((self.count, 1), bool)], axis=1)
+        controls, durations, _, _ = self.window_parts
+        inside = (controls > low + margin) & (controls < high - margin)
+        return np.concatenate([inside, np.ones(durations.shape + (1,), bool)],
+                              axis=2).reshape(self.count, -1)
 
     @cached_property
     def _directions(self):
-        """(direction (n, k+1), pseudo-inverse of d z_end / dq (n, k+1, m)) in scaled q."""
-        system, n, width = self.system, self.count, self.system.k + 1
+        """(direction (n, W), pseudo-inverse of d z_end / dq (n, W, m)) in scaled q, W the
+        window's parameters."""
+        system, n, width = self.system, self.count, self.parameters.shape[1]
         moved = self._evaluate(self.parameters, base=False)[1]
         steps = DIFFERENCE * np.concatenate([np.eye(width), -np.eye(width)])  # (2w, w)
         shifted = (self.parameters[:, None, :] + steps[None] * self.scale[:, None, :])
@@ -276,12 +305,12 @@ class GeneralPieces(Pieces):
         return direction * np.where(lead < 0, -1.0, 1.0)[:, None], inverse
 
     def deformed(self, stretch):
-        """(controls (n, k), durations (n,)) of the pieces at deformation parameters c (kept
-        for ``transforms`` at the same c)."""
+        """(controls (n, w, k), durations (n, w)) of the windows at deformation parameters c
+        (kept for ``transforms`` at the same c)."""
         c = self.stretch(stretch)
         p = self._deform(np.arange(self.count), c)
         self._last = (c.tobytes(), p)
-        return p[:, :-1], p[:, -1]
+        return self.split(p)
 
     def _deform(self, owner, c, warm=True):
         """Parameters (rows, k + 1) of the pieces ``owner`` at deformation parameters c: a
@@ -333,11 +362,7 @@ class GeneralPieces(Pieces):
         """(low, high) of c per piece: the linear deformation keeps controls within their
         limits and the duration positive."""
         direction, _ = self._directions
-        low, high = self.system.limits.control_bounds()
-        lower = np.concatenate([np.broadcast_to(low, (self.count, self.system.k)),
-                                np.zeros((self.count, 1))], axis=1)
-        upper = np.concatenate([np.broadcast_to(high, (self.count, self.system.k)),
-                                np.full((self.count, 1), np.inf)], axis=1)
+        lower, upper = self._parameter_bounds()
         rate = direction * self.scale
         with np.errstate(divide="ignore", invalid="ignore"):
             to_low = (lower - self.parameters) / rate
@@ -346,24 +371,34 @@ class GeneralPieces(Pieces):
         above = np.where(rate > 0, to_high, np.where(rate < 0, to_low, np.inf))
         lo = 1.0 + BOUND_SHARE * np.minimum(np.nan_to_num(below.max(axis=1), nan=0.0), 0.0)
         hi = 1.0 + BOUND_SHARE * np.maximum(np.nan_to_num(above.min(axis=1), nan=0.0), 0.0)
-        still = ~np.any(direction != 0, axis=1)
+        still = ~np.any(direction != 0, axis=1) | ~self.window_parts[3]
         lo, hi = np.where(still, 1.0, lo), np.where(still, 1.0, np.minimum(hi, MAX_MOVE))
         if self.system.m:
             lo, hi = self._admissible(lo, hi)
         return lo, hi
+
+    def _parameter_bounds(self):
+        """(low, high) of every window parameter (n, W): the control limits, durations >= 0."""
+        low, high = self.system.limits.control_bounds()
+        shape = self.window_parts[1].shape + (1,)
+        k = self.system.k
+        lower = np.concatenate([np.broadcast_to(low, shape[:-1] + (k,)), np.zeros(shape)], 2)
+        upper = np.concatenate([np.broadcast_to(high, shape[:-1] + (k,)),
+                                np.full(shape, np.inf)], 2)
+        return lower.reshape(self.count, -1), upper.reshape(self.count, -1)
 
     def _admissible(self, lo, hi):
         """Bounds moved towards 1 until the restored deformation there keeps the controls
         within their limits and the end base where it was (the restoration is nonlinear)."""
         n = self.count
         owner = np.tile(np.arange(n), 2)
-        low, high = self.system.limits.control_bounds()
+        lower, upper = (np.tile(bound, (2, 1)) for bound in self._parameter_bounds())
         target = np.tile(self._target, (2, 1))
         c = np.concatenate([lo, hi])
         for halving in range(BOUND_HALVINGS + 1):
             p = self._deform(owner, c, warm=False)
             error = np.abs(self._evaluate(p, False, owner)[0] - target).max(axis=1, initial=0.0)
-            bad = (np.any(p[:, :-1] < low, axis=1) | np.any(p[:, :-1] > high, axis=1)
+            bad = (np.any(p < lower, axis=1) | np.any(p > upper, axis=1)
                    | ~(error <= 1e3 * RESTORED))
             if not np.any(bad):
                 break
@@ -371,7 +406,8 @@ class GeneralPieces(Pieces):
         return c[:n], c[n:]
 
     def carry(self, new, indices):
-        for name in ("scale", "parameters", "_target"):
+        new.__dict__["window_parts"] = tuple(part[indices] for part in self.window_parts)
+        for name in ("scale", "parameters", "_target", "_free", "_anchor"):
             if name in self.__dict__:
                 new.__dict__[name] = self.__dict__[name][indices]
         new._offsets = self._offsets[indices].copy()
@@ -388,6 +424,22 @@ class GeneralPieces(Pieces):
         value, twists = self.system.group.exp(p[:, -1:] * xi).complex_step(COMPLEX_STEP)
         return value, twists
 
+    @cached_property
+    def _anchor(self):
+        """T_W(1)^-1 T_1(1) per window: what turns a window's transform into its first
+        piece's, the others as they are."""
+        first = integrate(self.system, self.base0, self.controls, self.durations,
+                          self.substeps, base=False)[1]
+        return self._evaluate(self.parameters, base=False)[1].inverse().compose(first)
+
+    def _effective(self, moved, owner=slice(None)):
+        """Window transforms T_W(c) as the first piece's effective transform
+        T_W(c) T_W(1)^-1 T_1(1): the window's later pieces stay in the chain as they were,
+        so the final pose is a product over pieces as for one-piece changes."""
+        if self.system.window == 1:
+            return moved
+        return moved.compose(self._anchor[owner])
+
     def transforms(self, stretch=None, derivative=False):
         """(group batch of end transforms, body twists d/dc or None); d/dc by central
         differences, the three deformations of a piece restored in one batch."""
@@ -398,10 +450,11 @@ class GeneralPieces(Pieces):
         if not derivative:
             known, p = self._last
             p = p if known == c.tobytes() else self._deform(np.arange(n), c)
-            return self._evaluate(p, base=False)[1], None
+            return self._effective(self._evaluate(p, base=False)[1]), None
         owner = np.tile(np.arange(n), 3)
         moved = self._evaluate(self._deform(owner, np.concatenate(
             [c, c + DIFFERENCE, c - DIFFERENCE])), owner=owner, base=False)[1]
+        moved = self._effective(moved, owner)
         here, up, down = moved[:n], moved[n:2 * n], moved[2 * n:]
         inverse = here.inverse()
         twists = (inverse.compose(up).log() - inverse.compose(down).log()) / (2.0 * DIFFERENCE)

@@ -172,6 +172,15 @@ class SymmetricSystem:
         return len(self.controls)
 
     @property
+    def window(self) -> int:
+        """Pieces changed together so that their end base stays (SYSTEMS_NOTES "The general
+        form"): the fewest w with w (k + 1) > m parameters for m end-base equations (1 in
+        the paper's form, where the stretch keeps the base)."""
+        if not self.general:
+            return 1
+        return max(1, -(-(self.m + 1) // (self.k + 1)))
+
+    @property
     def parts(self) -> int:
         """Rigid parts of the robot: 1, and one more per frame."""
         if self.frames is None:

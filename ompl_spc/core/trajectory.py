@@ -140,6 +140,12 @@ class Trajectory:
         return Trajectory.create(self.system, self.start_fibre, self.start_base, self.controls,
                                  self.durations)
 
+    def window_starts(self) -> np.ndarray:
+        """Pieces that start the windows a correction may change together, none overlapping
+        (every piece, but for systems whose pieces change in windows of several)."""
+        window = self.system.window
+        return np.arange(0, self.n_pieces - window + 1, window)
+
     def stretch_bounds(self):
         """(low, high) stretch factor (deformation parameter) per piece that keeps its
         controls within the limits."""
@@ -173,7 +179,16 @@ class Trajectory:
         controls = self.controls.copy()
         durations = self.durations.copy()
         taken = self.prepared.take(indices)
-        controls[indices], durations[indices] = taken.deformed(factors)
+        window = self.system.window
+        if window > 1:  # windows of pieces: their inner knots move, their end knots stay
+            blocks = indices[:, None] + np.arange(window)
+            controls[blocks], durations[blocks] = taken.deformed(factors)
+            return replace(self, controls=controls, durations=durations)
+        if self.system.general:
+            new_controls, new_durations = taken.deformed(factors)
+            controls[indices], durations[indices] = new_controls[:, 0], new_durations[:, 0]
+        else:
+            controls[indices], durations[indices] = taken.deformed(factors)
         out = replace(self, controls=controls, durations=durations)
         cache, known = out.__dict__, self.__dict__  # where cached_property keeps its values
         cache["base_knots"] = self.base_knots  # shared, never written in place

@@ -81,7 +81,9 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
                                 closest=None if closest is None else closest.trajectory,
                                 sources=None if closest is None else _sources(closest))
 
-    if scene is not None and not bool(np.all(scene.valid(trajectory.start_fibre))):
+    start_free = scene is None or bool(np.all(scene.valid(trajectory.start_fibre,
+                                                            trajectory.start_base)))
+    if not start_free:
         return finish("free", StageOutcome(Plan.of(trajectory), 0, Status.START_IN_COLLISION,
                                            "the start state is in collision"), None)
     checked = []  # (plan, verification) of every stage's output, for ``closest``

@@ -58,9 +58,13 @@ class Objective:
     def gradient(self, trajectory: Trajectory) -> np.ndarray:
         """d cost / d (stretch factor of each piece) at c = 1."""
         every = np.arange(trajectory.n_pieces)
-        if self.function is None and trajectory.system.general:  # pieces change alone
-            bumped = trajectory.stretched(every, np.full(len(every), 1.0 + DIFFERENCE_STEP))
-            return (self.piece_costs(bumped) - self.piece_costs(trajectory)) / DIFFERENCE_STEP
+        if self.function is None and trajectory.system.general:  # windows change alone
+            starts, window = trajectory.window_starts(), trajectory.system.window
+            bumped = trajectory.stretched(starts, np.full(len(starts), 1.0 + DIFFERENCE_STEP))
+            change = (self.piece_costs(bumped) - self.piece_costs(trajectory)) / DIFFERENCE_STEP
+            out = np.zeros(trajectory.n_pieces)
+            out[starts] = change[starts[:, None] + np.arange(window)].sum(axis=1)
+            return out
         if self.function is None:
             return self.piece_costs(trajectory)
         here = self.cost(trajectory)

@@ -166,14 +166,15 @@ def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, 
             fixed = correct_free(head, towards, tolerance, solver, rng, budget, source,
                                  segment=solver.max_segment, thorough=final).plan
             fixed_hit = scene.first_collision(fixed.trajectory)
-            if fixed_hit is None or bool(np.all(scene.valid(fixed.trajectory.final_fibre))):
+            end = fixed.trajectory
+            if fixed_hit is None or bool(np.all(scene.valid(end.final_fibre, end.final_base))):
                 break
         if fixed_hit is None:
             stack.append(fixed)
             if tail is None:
                 break
             plan = tail.starting_at(fixed.trajectory.final_fibre)
-        elif bool(np.all(scene.valid(fixed.trajectory.final_fibre))):
+        elif bool(np.all(scene.valid(fixed.trajectory.final_fibre, fixed.trajectory.final_base))):
             plan = fixed.then(tail)  # the correction made a new collision: correct again
         elif stack:
             plan = stack.pop().then(fixed).then(tail)  # extend backwards and retry

@@ -55,7 +55,8 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
         current = plan.trajectory
         dist = distance(r)
         low, high = current.stretch_bounds()
-        candidates = np.nonzero((current.durations > 1e-9) & (high > low))[0]
+        usable = (current.durations > 1e-9) & (high > low)
+        candidates = np.intersect1d(np.nonzero(usable)[0], current.window_starts())
         if len(candidates) < dim:
             return StageOutcome(plan, passes, Status.DEGENERATE,
                                 f"only {len(candidates)} usable segments, {dim} needed to "

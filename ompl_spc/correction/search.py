@@ -31,7 +31,7 @@ def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
     low, high = trajectory.stretch_bounds()
     low = np.maximum(low, 1e-3) * (1.0 + 1e-9)
     high = np.maximum(low, np.minimum(high, solver.max_stretch))
-    every = np.arange(trajectory.n_pieces)
+    every = trajectory.window_starts()  # every piece but in the general form's windows
     quick = replace(solver, last_resort=False)
     for trial in range(options.trials):
         if budget.exhausted():
@@ -39,8 +39,8 @@ def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
                                 "work or time budget exhausted")
         spread = SPREADS[trial % len(SPREADS)]
         factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low, high)
-        outcome = correct_free(plan.stretched(every, factors), residual, tolerance, quick, rng,
-                               budget, trajectory)
+        outcome = correct_free(plan.stretched(every, factors[every]), residual, tolerance,
+                               quick, rng, budget, trajectory)
         if accept(outcome.plan):
             return StageOutcome(outcome.plan, outcome.passes, Status.REACHED,
                                 f"reached the goal after {trial + 1} re-stretchings")

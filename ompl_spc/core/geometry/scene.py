@@ -34,13 +34,14 @@ class Scene:
     ``bounds_low``/``bounds_high`` are (dim,) arrays; ``robot`` a ``Shape`` or a list of
     them (the first at the fibre's pose, shape i at pose i of ``frames(base)``, a system's
     ``frames``); ``obstacles`` ``Shape``s.  Queries take a batch of fibre elements (any
-    batch shape), and for a robot of several parts the base states (batch..., m), and return
-    arrays of that batch shape: an unbatched element gives a 0-d array.  Not thread-safe:
-    queries move the FCL robot objects.
+    batch shape), and for a robot of several parts the base states (batch..., m; without
+    them the parts stand at ``rest_base``, as for a sample or a goal whose base is free),
+    and return arrays of that batch shape: an unbatched element gives a 0-d array.  Not
+    thread-safe: queries move the FCL robot objects.
     """
 
     def __init__(self, bounds_low, bounds_high, robot: Shape = POINT, obstacles=(),
-                 frames=None):
+                 frames=None, rest_base=None):
         self.bounds_low = vector(bounds_low, "Scene.bounds_low")
         self.bounds_high = vector(bounds_high, "Scene.bounds_high")
         self.dim = len(self.bounds_low)
@@ -70,6 +71,7 @@ class Scene:
             raise InputError("Scene.robot", f"{len(self.parts)} shapes need the poses of "
                              "the further parts: a system with frames")
         self.frames = frames if several else None
+        self.rest_base = None if rest_base is None else np.asarray(rest_base, dtype=float)
         self._fcl = fcl = import_fcl()
         self.height = self._prism_height()
         is_mesh = np.array([o.is_mesh for o in self.obstacles], dtype=bool)
@@ -133,7 +135,7 @@ class Scene:
         parts = [grown(p) for p in self.parts]
         return Scene(self.bounds_low, self.bounds_high,
                      parts if isinstance(self.robot, (list, tuple)) else parts[0],
-                     self.obstacles, self.frames)
+                     self.obstacles, self.frames, self.rest_base)
 
     # --- states --------------------------------------------------------------------------
     def valid(self, fibre, base=None) -> np.ndarray:
@@ -268,9 +270,12 @@ class Scene:
         pos, rot, trans, shape = self._poses(fibre)
         if self.frames is None:
             return pos, [part.posed(rot, trans) for part in self._parts], shape
-        if base is None:
+        if base is None and self.rest_base is None:
             raise InputError("base", "a robot of several parts needs the base states too")
-        base = np.asarray(base, dtype=float).reshape(len(pos), -1)
+        if base is None:  # a state without a base (a sample, a free goal): parts at rest
+            base = np.broadcast_to(self.rest_base, (len(pos),) + self.rest_base.shape)
+        base = np.asarray(base, dtype=float)
+        base = base.reshape(len(pos), base.shape[-1] if base.ndim else 1)
         frame_rot, frame_trans = frame_poses(self.frames, base, self.dim)
         if frame_rot.shape[1] != len(self._parts) - 1:
             raise InputError("Scene.robot", f"has {len(self._parts)} shapes; the system's "
