@@ -81,10 +81,7 @@ def test_integration_matches_dop853_on_the_full_state(label, seed):
 SOLVED = ["kinematic_car", "unicycle", "unicycle_forward", "trailer"]
 
 
-@pytest.mark.parametrize("label", SOLVED + [pytest.param("quadrotor", marks=pytest.mark.xfail(
-    strict=True, reason="one-piece deformations of the quadrotor (4 base variables, 2 "
-    "controls and a duration) have no base-preserving direction: windows of 2+ pieces "
-    "are needed (core/general.py)"))])
+@pytest.mark.parametrize("label", SOLVED + [pytest.param("quadrotor", marks=pytest.mark.slow)])
 def test_free_correction_is_verified_by_reintegration(label):
     reached = 0
     for seed in range(3):
