@@ -458,7 +458,7 @@ def correction_figure(problem, result, name=None):
         draw_stretched(ax, result.trajectory, result.stretched)
         draw_path(ax, result.trajectory, "corrected")
     mark_start_goal(ax, trajectory.start_fibre.translation, problem.goal.position)
-    if planar:
+    if planar and trajectory.group.rotation_dim:
         draw_robot(ax, trajectory.start_fibre, color="k", lw=1.2)
         if result.success:
             draw_robot(ax, result.trajectory.final_fibre, color="C0", lw=1.2)

@@ -63,7 +63,7 @@ def parse_scene(obj, system: SymmetricSystem, where: str = "scene") -> Scene:
     return Scene(low, high, robot, [_shape(o, dim, SHAPES[dim]["obstacle"], "obstacle",
                                            system.name, f"{where}.obstacles[{i}]")
                                     for i, o in enumerate(obstacles)],
-                 frames=system.frames)
+                 frames=system.frames, rest_base=system.limits.rest())
 
 
 def _robot(spec, system, where):

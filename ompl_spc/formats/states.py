@@ -99,6 +99,8 @@ def check_free(scene, fibre, where, oriented=True, base=None):
 
     if scene is None or not scene.obstacles:
         return
+    if base is not None and np.any(np.isnan(base)):  # a free base: the parts are unknown
+        base = None
     first = scene.parts[0]
     robot = "robot" if first.type == "point" or len(scene.parts) > 1 else f"{first.type} robot"
     if (not oriented and (len(scene.parts) > 1 or first.type in ("box", "mesh"))) or \
@@ -110,7 +112,7 @@ def check_free(scene, fibre, where, oriented=True, base=None):
     position = [round(float(p), 6) for p in np.real(np.reshape(fibre.translation, -1))]
     for i, obstacle in enumerate(scene.obstacles):
         if not bool(Scene(scene.bounds_low, scene.bounds_high, scene.robot, [obstacle],
-                          scene.frames).valid(fibre, base)):
+                          scene.frames, scene.rest_base).valid(fibre, base)):
             raise InputError(where, f"in collision: the {robot} at {position} touches "
                              f"scene.obstacles[{i}]")
     raise InputError(where, f"position {position} outside the scene bounds")
