@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-import ompl_spc
 from ompl_spc.bridge.planners import plan
 from ompl_spc.bridge.problem import Problem
 from ompl_spc.core.base_control import base_path_within
@@ -30,31 +30,13 @@ from ompl_spc.core.lie import SE2
 from ompl_spc.core.registry import system_from
 from ompl_spc.core.trajectory import Trajectory
 
+EXAMPLE_SYSTEMS = Path(__file__).resolve().parents[1] / "examples" / "custom_system"
+sys.path.insert(0, str(EXAMPLE_SYSTEMS))
+from vehicles import car_trailer  # noqa: E402 (the user-code example, SPEC section 6)
+
 TOLERANCE = 0.02
 ROBOT = Shape("box", size=np.array([0.5, 0.25]))
 TIME = {"unicycle": 60.0, "trailer": 120.0}
-
-
-def car_trailer(params=None):
-    """SPEC section 6's car pulling a trailer (base: the hitch angle)."""
-    L, D = 0.25, 0.5
-
-    def twist(z, u):
-        v, s = u[..., 0], u[..., 1]
-        return np.stack([v, 0 * v, v * np.tan(s) / L], -1)
-
-    def rate(z, u):
-        v, s = u[..., 0], u[..., 1]
-        return (v * np.tan(s) / L - v / D * np.sin(z[..., 0]))[..., None]
-
-    def frames(z):
-        b = z[..., 0]
-        return np.stack([-D * np.cos(b), D * np.sin(b), -b], -1)[..., None, :]
-
-    return ompl_spc.SymmetricSystem(
-        name="car_trailer", group="SE2", base=["beta"], controls=["v", "steer"],
-        limits={"beta": [-0.785, 0.785], "v": [-0.1, 0.5], "steer": [-1.047, 1.047]},
-        twist=twist, rate=rate, frames=frames)
 
 
 def _boxes(*specs):
@@ -83,7 +65,7 @@ SCENES = {
 
 
 def make_problem(system_name, scene_name):
-    system = car_trailer() if system_name == "trailer" else system_from("unicycle")
+    system = car_trailer({}) if system_name == "trailer" else system_from("unicycle")
     low, high, obstacles, start, goal = SCENES[scene_name]
     scene = Scene(low, high, ROBOT, obstacles)
     base = np.zeros(system.m)

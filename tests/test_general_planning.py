@@ -4,8 +4,11 @@ follows the motion).  Every path is verified by integrating its controls afresh.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
+from conftest import ROOT
 from ompl import base as ob
 from ompl import control as oc
 from ompl import util as ou
@@ -24,30 +27,11 @@ from ompl_spc.core.lie import SE2
 from ompl_spc.core.registry import system_from
 from ompl_spc.core.trajectory import Trajectory
 
+sys.path.insert(0, str(ROOT / "examples" / "custom_system"))
+from vehicles import car_trailer  # noqa: E402 (the user-code example, SPEC section 6)
+
 TOLERANCE = 0.02
 ROBOT = Shape("box", size=np.array([0.5, 0.25]))
-
-
-def car_trailer(params=None):
-    """SPEC section 6's car with a trailer: base = hitch angle beta."""
-    L, D = 0.25, 0.5
-
-    def twist(z, u):
-        v, s = u[..., 0], u[..., 1]
-        return np.stack([v, 0 * v, v * np.tan(s) / L], -1)
-
-    def rate(z, u):
-        v, s = u[..., 0], u[..., 1]
-        return (v * np.tan(s) / L - v / D * np.sin(z[..., 0]))[..., None]
-
-    def frames(z):
-        b = z[..., 0]
-        return np.stack([-D * np.cos(b), D * np.sin(b), -b], -1)[..., None, :]
-
-    return ompl_spc.SymmetricSystem(
-        name="car_trailer", group="SE2", base=["beta"], controls=["v", "steer"],
-        limits={"beta": [-0.785, 0.785], "v": [-0.1, 0.5], "steer": [-1.047, 1.047]},
-        twist=twist, rate=rate, frames=frames)
 
 
 def boxes(*specs):
@@ -123,7 +107,7 @@ def test_the_goal_region_and_validity_read_a_fibre_only_state():
 
 @pytest.mark.parametrize("name", ["unicycle", "kinematic_car", "trailer", "car"])
 def test_the_propagator_agrees_with_trajectory_integration(name):
-    system = car_trailer() if name == "trailer" else system_from(name)
+    system = car_trailer({}) if name == "trailer" else system_from(name)
     si = SystemSpaceInformation(system, None, ([-50.0, -50.0], [50.0, 50.0]))
     propagate = make_propagator(system)
     rng = np.random.default_rng(1)
@@ -145,7 +129,7 @@ def test_the_propagator_agrees_with_trajectory_integration(name):
 
 
 def test_reach_base_brings_the_hitch_angle_exactly_where_asked():
-    system = car_trailer()
+    system = car_trailer({})
     rng = np.random.default_rng(0)
     for z0, z1 in [(0.3, 0.0), (-0.5, 0.6), (0.7, -0.7)]:
         found = reach_base(system, [z0], [z1], rng, unit_duration=2.0)
@@ -193,7 +177,7 @@ def test_a_unicycle_that_cannot_stop_or_reverse():
 @pytest.mark.slow
 @pytest.mark.parametrize("planner", ["rrt-correct", "rrt-correct-bi"])
 def test_the_car_with_a_trailer_in_free_space(planner):
-    system = car_trailer()
+    system = car_trailer({})
     pr = problem(system, None, [0.0, 0.0, 0.0], [2.0, 0.6, 0.0], base=[0.0], goal_base=[0.0])
     result = plan(pr, planner, 300.0, seed=1, max_iterations=600)
     fresh = assert_exact(pr, result)
@@ -202,7 +186,7 @@ def test_the_car_with_a_trailer_in_free_space(planner):
 
 @pytest.mark.slow
 def test_the_car_with_a_trailer_among_boxes():
-    system = car_trailer()
+    system = car_trailer({})
     scene = Scene([0.0, 0.0], [6.0, 4.0], ROBOT, boxes(([3.0, 1.2], [0.4, 1.6])))
     pr = problem(system, scene, [1.0, 1.0, 0.0], [5.0, 1.0, 0.0], base=[0.0], goal_base=[0.0])
     assert_exact(pr, plan(pr, "rrt-correct-bi", 240.0, seed=1, max_iterations=600))
@@ -233,7 +217,7 @@ def test_ompl_planners_run_on_a_system_without_a_base():
 
 
 def test_the_post_processor_corrects_an_ompl_path_of_the_trailer():
-    system = car_trailer()
+    system = car_trailer({})
     pr = problem(system, None, [0.0, 0.0, 0.0], [2.0, 0.5, 0.3], base=[0.0], goal_base=[0.0])
     ss = pr.simple_setup()
     si = ss.getSpaceInformation()
