@@ -28,7 +28,6 @@ from ompl import base as ob
 
 from ..core import checks
 from ..core.base_control import transition
-from ..core.geometry import Scene, Shape
 from ..core.goal import Goal
 from ..core.trajectory import Trajectory
 from ..correction.budget import DEFAULT_ITERATIONS
@@ -51,7 +50,6 @@ from .rrt_correct import (
 )
 from .spaces import state_to_fibre_base, trajectory_to_path
 
-SIGHT_STEP = 0.1  # m between the points of that line that are checked
 CONNECT_SHARE = 0.5  # of the goal tolerance left for the error a join carries to the goal
 GOAL_ROOTS = 4  # backward roots sampled in a goal region that is not one state
 ROOT_DRAWS = 100  # draws for those roots before giving up on a free one
@@ -186,9 +184,6 @@ class RRTCorrectBi(RRTCorrect):
         self.connect_candidates = connect_candidates
         self.backward_share = backward_share
         self.backward_library = None
-        scene = self.scene
-        self._points = Scene(scene.bounds_low, scene.bounds_high, Shape("point"),
-                             scene.obstacles) if isinstance(scene, Scene) else None
 
     def clear(self):
         super().clear()
@@ -419,13 +414,8 @@ class RRTCorrectBi(RRTCorrect):
 
     def _in_sight(self, a, b) -> bool:
         """True when no obstacle touches the straight line between positions ``a`` and
-        ``b`` (points ``SIGHT_STEP`` apart; a point robot), or there is no scene."""
-        if self._points is None or not len(a):
-            return True
-        count = int(np.clip(np.ceil(np.linalg.norm(b - a) / SIGHT_STEP), 1, 1000))
-        line = a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
-        points = self.system.group.random(np.random.default_rng(0), line, line, len(line))
-        return bool(np.all(self._points.valid(points)))
+        ``b`` (``Scene.segment_free``), or there is no scene."""
+        return self.scene is None or not len(a) or self.scene.segment_free(a, b)
 
     def _pick_pair(self, rng):
         """One of the ``goal_candidates`` nearest untried pairs, at random (failed

@@ -172,6 +172,32 @@ class Scene:
             out = np.minimum(out, self._pairs(part, rot, trans, centre, n, m).reshape(out.shape))
         return out.reshape(*shape, len(self.obstacles))
 
+    def segment_free(self, a, b) -> bool:
+        """True when the straight segment between positions ``a`` and ``b`` lies inside the
+        bounds and touches no obstacle: one FCL query of a thin box along it (a planar
+        scene's at z = 0), where a row of points would take one query each."""
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        if not bool(np.all(self._inside(np.stack([a, b])))):
+            return False  # the bounds are a box: the segment is inside when its ends are
+        if not self.obstacles:
+            return True
+        fcl = self._fcl
+        a3, b3 = (np.append(p, 0.0) if self.dim == 2 else p for p in (a, b))
+        length = float(np.linalg.norm(b3 - a3))
+        axis = (b3 - a3) / length if length > 0 else np.array([1.0, 0.0, 0.0])
+        side = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+        side /= np.linalg.norm(side)
+        rotation = np.stack([axis, side, np.cross(axis, side)], axis=1)
+        thin = 1e-6
+        segment = fcl.CollisionObject(fcl.Box(max(length, thin), thin, thin),
+                                      fcl.Transform(rotation, 0.5 * (a3 + b3)))
+        if self._manager is not None:
+            data = fcl.CollisionData(request=self._collision_request)
+            self._manager.collide(segment, data, fcl.defaultCollisionCallback)
+            return not data.result.is_collision
+        return not any(fcl.collide(segment, obstacle, self._collision_request,
+                                   fcl.CollisionResult()) for obstacle in self._objects)
+
     # --- trajectories --------------------------------------------------------------------
     def first_collision(self, trajectory, resolution=None):
         """Earliest time (s) at which the state is invalid, or None if it never is.
