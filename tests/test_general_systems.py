@@ -83,8 +83,11 @@ SOLVED = ["kinematic_car", "unicycle", "unicycle_forward", "trailer"]
 
 @pytest.mark.parametrize("label", SOLVED + [pytest.param("quadrotor", marks=pytest.mark.slow)])
 def test_free_correction_is_verified_by_reintegration(label):
+    """Every success is verified; most problems are reached (the trailer's one-piece
+    windows reach 25 of 30 in benchmarks/general_systems.py, so it gets more seeds)."""
+    seeds, floor = (10, 6) if label == "trailer" else (3, 2)
     reached = 0
-    for seed in range(3):
+    for seed in range(seeds):
         rng = np.random.default_rng([seed, 2207])
         trajectory = gs.random_trajectory(gs.system(label), rng)
         goal = gs.moved_goal(trajectory, rng)
@@ -92,7 +95,7 @@ def test_free_correction_is_verified_by_reintegration(label):
         if result.success:
             assert gs.verified(trajectory, result.trajectory, goal) == ""
             reached += 1
-    assert reached >= 2
+    assert reached >= floor
 
 
 def test_forward_unicycle_correction_keeps_its_speed_limits():
