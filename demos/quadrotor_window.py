@@ -18,6 +18,7 @@ import ompl_spc
 from ompl_spc.app import figures
 
 CUSTOM = Path(__file__).resolve().parents[1] / "examples" / "custom_system"
+SAFETY = 600.0  # s: the correction's work budget decides, this is only a safety net
 EXAMPLE = CUSTOM / "correct_quadrotor_window.json"
 
 
@@ -29,7 +30,7 @@ def main(output="quadrotor_window.png"):
           f"{miss:.2f} m from the goal; correcting with windows of "
           f"{problem.trajectory.system.window} pieces ...")
     result = ompl_spc.correct(problem.trajectory, problem.goal, problem.tolerance,
-                              scene=problem.scene)
+                              scene=problem.scene, time_limit=SAFETY)
     print(f"quadrotor: {figures.summary(result)}")
     fig = figures.correction_figure(problem, result, name="planar quadrotor")
     for ax in fig.axes:

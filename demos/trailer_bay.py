@@ -20,6 +20,7 @@ import ompl_spc
 from ompl_spc.app import figures
 
 CUSTOM = Path(__file__).resolve().parents[1] / "examples" / "custom_system"
+SAFETY = 600.0  # s: the correction's work budget decides, this is only a safety net
 EXAMPLE = CUSTOM / "correct_trailer_bay.json"
 
 
@@ -31,7 +32,7 @@ def main(output="trailer_bay.png"):
     print(f"car and trailer: a {problem.trajectory.duration:.0f} s plan backing into a bay "
           f"ends {start_error.position:.2f} m off the bay's pose; correcting ...")
     result = ompl_spc.correct(problem.trajectory, problem.goal, problem.tolerance,
-                              scene=problem.scene)
+                              scene=problem.scene, time_limit=SAFETY)
     print(f"car and trailer: {figures.summary(result)}")
     fig = figures.correction_figure(problem, result, name="car and trailer")
     if result.success:
