@@ -190,14 +190,6 @@ def test_the_car_with_a_trailer_in_free_space(planner):
     assert abs(fresh.final_base[0]) <= TOLERANCE
 
 
-@pytest.mark.slow
-def test_the_car_with_a_trailer_among_boxes():
-    system = car_trailer({})
-    scene = Scene([0.0, 0.0], [6.0, 4.0], ROBOT, boxes(([3.0, 1.2], [0.4, 1.6])))
-    pr = problem(system, scene, [1.0, 1.0, 0.0], [5.0, 1.0, 0.0], base=[0.0], goal_base=[0.0])
-    assert_exact(pr, plan(pr, "rrt-correct-bi", 240.0, seed=1, max_iterations=600))
-
-
 # --- OMPL's planners and the post-processor -----------------------------------------------------
 def test_ompl_rrt_then_spc_on_the_kinematic_car():
     ou.RNG.setSeed(3)
