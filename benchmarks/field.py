@@ -45,9 +45,8 @@ VARIANTS = ROOT / "examples" / "suites" / "dynobench-variants"
 
 # Published figures: the iDb-A* results table (2024-08 revision; Ortiz-Haro, Hoenig,
 # Hartmann, Toussaint, "iDb-A*: Iterative Search and Optimization for Optimal Kinodynamic
-# Motion Planning", T-RO 2024; quimortiz.github.io/idbastar), as copied into
-# /work/shared/field/dynobench/README.md.  Per planner: (success rate, median time to the
-# first solution s, first cost s, final cost s).
+# Motion Planning", T-RO 2024; quimortiz.github.io/idbastar).  Per planner: (success
+# rate, median time to the first solution s, first cost s, final cost s).
 PUBLISHED = {
     "parallelpark_0": {"iDb-A*": (1.0, 0.1, 5.8, 5.8), "SST*": (1.0, 0.1, 25.5, 6.0),
                        "RRT*+TO": (1.0, 0.1, 5.7, 5.6)},

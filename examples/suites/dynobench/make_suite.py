@@ -1,11 +1,11 @@
 """Converts three dynobench problems (second-order unicycle) into ompl-spc planning problems,
 and writes seeded variants of each kind.
 
-    python examples/suites/dynobench/make_suite.py [--source DIR] [--seed N]
+    python examples/suites/dynobench/make_suite.py --source DIR [--seed N]
 
 ``--source`` is the folder with dynobench's ``parallelpark_0.yaml``, ``kink_0.yaml`` and
 ``bugtrap_0.yaml`` (``envs/unicycle2_v0/`` of github.com/quimortiz/dynobench at commit
-4ddf7520, MIT licence; default ``/work/shared/field/dynobench``).  Writes
+4ddf7520, MIT licence).  Writes
 ``examples/suites/dynobench/{parallelpark_0,kink_0,bugtrap_0}.json`` and
 ``examples/suites/dynobench-variants/{parallelpark,kink,bugtrap}_v{1..8}.json``.
 
@@ -36,7 +36,6 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 VARIANTS = HERE.parent / "dynobench-variants"
-SOURCE = Path("/work/shared/field/dynobench")
 NAMES = ("parallelpark_0", "kink_0", "bugtrap_0")
 ROBOT = [0.5, 0.25]
 LIMITS = {"v": [-0.5, 0.5], "omega": [-0.5, 0.5], "a": [-0.25, 0.25], "rho": [-0.25, 0.25]}
@@ -257,7 +256,7 @@ def write(path: Path, record):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--source", type=Path, default=SOURCE,
+    parser.add_argument("--source", type=Path, required=True,
                         help="folder with dynobench's yaml files")
     parser.add_argument("--seed", type=int, default=24, help="seed of the variants")
     parser.add_argument("--no-check", action="store_true",
