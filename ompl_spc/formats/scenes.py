@@ -72,7 +72,7 @@ def _robot(spec, system, where):
     if not isinstance(spec, list):
         return _shape(spec, dim, allowed, "robot", system.name, where)
     frames = system.frames
-    parts = 1 if frames is None else 1 + np.shape(frames(system.limits.rest()[None]))[1]
+    parts = system.parts
     if len(spec) != parts:
         raise InputError(where, f"a list of {len(spec)} shapes; the {system.name} has "
                          f"{parts} part{'s' * (parts > 1)}"
