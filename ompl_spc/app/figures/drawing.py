@@ -1,18 +1,9 @@
-"""Figures of paths, corrections, scenes and planner trees (matplotlib), for the demos.
-
-One style throughout, after the paper: the original plan dashed grey, the projected path
-dotted, the corrected path solid blue over a light red band on its stretched segments,
-obstacles grey, the scene bounds a thin dark frame, the start a square and the goal a star.
-Planar figures are sized to their content with equal axes; 3-D figures get equal scales on
-every axis.  A scene figure spans the bounds and every obstacle (none clipped).  Titles are
-short; the numbers go in the legend, one short line each.
-
-    from ompl_spc.app import figures
-    fig, ax = figures.scene_axes(points, scene)
-    figures.draw_path(ax, trajectory, "corrected")
-    figures.finish(ax, "title", ["error 1e-9 m"])
-    figures.save(fig, "figure.png")
-"""
+"""The drawing every figure shares (after the paper): the original plan dashed grey, the
+projected path dotted, the corrected path solid blue over a light red band on its stretched
+segments, obstacles grey, the scene bounds a thin dark frame, the start a square and the goal
+a star.  Planar figures are sized to their content with equal axes; 3-D figures get equal
+scales on every axis.  A scene figure spans the bounds and every obstacle (none clipped).
+Titles are short; the numbers go in the legend, one short line each."""
 
 from __future__ import annotations
 
@@ -20,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.errors import InputError
-from ..core.lie import SE2
-from .files import atomic_path
+from ...core.errors import InputError
+from ...core.lie import SE2
+from ..files import atomic_path
 
 SAMPLE_STEP = 0.02  # s between drawn states
 STYLES = {
@@ -77,7 +68,6 @@ def positions(trajectory, step=SAMPLE_STEP):
     return np.real(np.asarray(samples.fibre.translation)), samples.piece
 
 
-# --- axes ---------------------------------------------------------------------------------
 def padded_extent(points, dim, margin):
     """Lowest and highest corner of ``points``, widened by ``margin`` of the largest span."""
     points = np.asarray(points, dtype=float).reshape(-1, dim)
@@ -179,7 +169,6 @@ def is_spatial(ax) -> bool:
     return hasattr(ax, "get_zlim")
 
 
-# --- elements -------------------------------------------------------------------------------
 def draw_path(ax, trajectory, kind="corrected", step=SAMPLE_STEP, **style):
     points, _ = positions(trajectory, step)
     return ax.plot(*points.T, **{**STYLES[kind], **style})
@@ -415,106 +404,6 @@ def save(fig, path, dpi=120):
     return str(path)
 
 
-# --- whole figures --------------------------------------------------------------------------
-def summary(result) -> str:
-    """One line on a ``CorrectionResult``."""
-    if not result.success:
-        return f"FAILED ({result.message}) after {1e3 * result.time_s:.1f} ms"
-    orientation = ("" if result.errors.orientation is None
-                   else f" / {result.errors.orientation:.1e} rad")
-    return (f"reached, error {result.errors.position:.1e} m{orientation}, "
-            f"{len(result.stretched)} segments stretched, {1e3 * result.time_s:.1f} ms "
-            f"({result.stage} stage)")
-
-
-def correction_details(result) -> list[str]:
-    """The numbers of a ``CorrectionResult``, one short line each, for a figure's legend."""
-    if not result.success:
-        return [f"failed: {result.message}", f"after {1e3 * result.time_s:.1f} ms"]
-    lines = [f"position error {result.errors.position:.1e} m"]
-    if result.errors.orientation is not None:
-        lines.append(f"orientation error {result.errors.orientation:.1e} rad")
-    return lines + [f"{len(result.stretched)} segments stretched",
-                    f"{1e3 * result.time_s:.1f} ms ({result.stage} stage)"]
-
-
-def correction_figure(problem, result, name=None):
-    """A correction problem and its result: the scene, the original plan and the projected
-    path (or the initial path), the corrected path over its stretched segments, start and
-    goal."""
-    trajectory = problem.trajectory
-    original = problem.original
-    paths = [trajectory] + ([original] if original is not None else [])
-    if result.success:
-        paths.append(result.trajectory)
-    planar = trajectory.group.position_dim == 2
-    fig, ax = scene_axes(np.concatenate([positions(p)[0] for p in paths]), problem.scene)
-    if original is not None:
-        draw_path(ax, original, "original")
-        draw_path(ax, trajectory, "projected")
-    else:
-        draw_path(ax, trajectory, "initial")
-    if result.success:
-        draw_stretched(ax, result.trajectory, result.stretched)
-        draw_path(ax, result.trajectory, "corrected")
-    mark_start_goal(ax, trajectory.start_fibre.translation, problem.goal.position)
-    if planar and trajectory.group.rotation_dim:
-        draw_robot(ax, trajectory.start_fibre, color="k", lw=1.2)
-        if result.success:
-            draw_robot(ax, result.trajectory.final_fibre, color="C0", lw=1.2)
-    verdict = "path corrected to its goal" if result.success else "correction failed"
-    finish(ax, f"{name or trajectory.system.name}: {verdict}", correction_details(result))
-    return fig
-
-
-def problem_extent(problem):
-    """Points spanning a planning problem's sampling bounds, scene and every obstacle."""
-    low, high = problem.sampling_bounds
-    points = [np.asarray(low, dtype=float), np.asarray(high, dtype=float)]
-    if problem.scene is not None:
-        points.append(scene_extent(problem.scene))
-    return np.vstack(points)
-
-
-def tree_figure(problem, nodes, parents, solution=None, title="", details=(),
-                simplified=None):
-    """RRT-Correct's search (paper Fig. 10): left, every node's whole path from the root
-    (the bouquet); right, the tree, each node's end joined to the node it was extended
-    from.  In 3-D one view of the bouquet and the tree's nodes.  ``details`` (short lines)
-    head the legend, below the panels in 2-D (inside, it would hide the tree).  With
-    ``simplified`` the solution is drawn as the first exact path, dashed, and the
-    simplified one over it."""
-    if problem.system.position_dim != 2:
-        return _spatial_tree_figure(problem, nodes, solution, title, details, simplified)
-    plt = pyplot()
-    scene = problem.scene
-    fig, axes = plt.subplots(1, 2, figsize=(13, 7.2), layout="constrained")
-    ends = np.array([np.real(np.ravel(t.final_fibre.translation)) for t in nodes])
-    extent = problem_extent(problem)
-    for ax, panel in zip(axes, ("bouquet", "tree")):
-        if scene is not None:
-            draw_scene(ax, scene)
-        else:
-            draw_bounds(ax, *problem.sampling_bounds, label="sampling bounds")
-        if panel == "bouquet":
-            draw_tree(ax, nodes)
-        else:
-            label = "tree edges"
-            for child, parent in enumerate(parents):
-                if parent >= 0:
-                    ax.plot(*ends[[parent, child]].T, "-", color="C0", lw=0.8, label=label)
-                    label = None
-            ax.plot(*ends.T, ".", color="C0", ms=4, label=f"nodes ({len(nodes)})")
-        _draw_solutions(ax, solution, simplified)
-        mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
-        fit_planar(ax, extent, margin=0.02)
-        ax.set_title("paths of all nodes (bouquet)" if panel == "bouquet" else "tree structure",
-                     fontsize=10)
-    figure_legend(fig, details)
-    fig.suptitle(title)
-    return fig
-
-
 def figure_legend(fig, details=(), columns=5):
     """One legend for all panels of ``fig`` (each label once), below them; ``details``
     (short lines) joined as its title.  Needs a figure with ``layout="constrained"``."""
@@ -528,171 +417,10 @@ def figure_legend(fig, details=(), columns=5):
                       title_fontsize=9)
 
 
-def _draw_solutions(ax, solution, simplified):
-    if solution is not None:
-        draw_path(ax, solution, "solution" if simplified is None else "first", step=0.05)
-    if simplified is not None:
-        draw_path(ax, simplified, "simplified", step=0.05)
-
-
-def _spatial_tree_figure(problem, nodes, solution, title, details, simplified=None):
-    fig, ax = spatial_axes(problem_extent(problem))
+def problem_extent(problem):
+    """Points spanning a planning problem's sampling bounds, scene and every obstacle."""
+    low, high = problem.sampling_bounds
+    points = [np.asarray(low, dtype=float), np.asarray(high, dtype=float)]
     if problem.scene is not None:
-        draw_scene(ax, problem.scene)
-    else:
-        draw_bounds(ax, *problem.sampling_bounds, label="sampling bounds")
-    draw_tree(ax, nodes)
-    ends = np.array([np.real(np.ravel(t.final_fibre.translation)) for t in nodes])
-    ax.plot(*ends.T, ".", color="C0", ms=3, label=f"nodes ({len(nodes)})")
-    _draw_solutions(ax, solution, simplified)
-    mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
-    finish(ax, title, details)
-    return fig
-
-
-def tracking_figure(problem, closed, open_loop=None, cycles_shown=4):
-    """Paper Fig. 13: the original plan, a projected path and its correction at a few
-    cycles, the executed path (closed loop, and open loop when given), obstacles."""
-    executed = np.array([np.real(np.ravel(f.translation)) for _, f, _ in closed.executed])
-    points = [executed, positions(closed.plan)[0]]
-    if open_loop is not None:
-        points.append(np.array([np.real(np.ravel(f.translation))
-                                for _, f, _ in open_loop.executed]))
-    fig, ax = scene_axes(np.concatenate(points), problem.scene)
-    draw_path(ax, closed.plan, "original")
-    shown = [c for c in closed.cycles if c.corrected is not None]
-    pick = shown[::max(1, len(shown) // cycles_shown)][:cycles_shown]
-    for i, cycle in enumerate(pick):
-        label = {} if i == 0 else {"label": None}
-        draw_path(ax, cycle.projected, "projected", **label)
-        draw_path(ax, cycle.corrected, "corrected", lw=1.0, alpha=0.8, **label)
-    if open_loop is not None:
-        ax.plot(*points[2].T, "-", color="C1", lw=1.6, label="executed, open loop")
-    ax.plot(*executed.T, **{**STYLES["executed"], "label": "executed, closed loop (SPC)"})
-    mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
-    lines = [f"closed loop ends {closed.errors.position:.3f} m from the goal"]
-    if open_loop is not None:
-        lines.append(f"open loop ends {open_loop.errors.position:.3f} m from it")
-    lines.append(f"{closed.corrections} corrections, {closed.replans} replans")
-    lines += estimate_lines(closed)
-    finish(ax, f"{problem.system.name}: tracking with SPC feedback", lines)
-    return fig
-
-
-def estimate_lines(run) -> list[str]:
-    """The run's final model estimate, one line a parameter: value, standard deviation and
-    the simulated truth."""
-    final = run.estimate
-    if final is None:
-        return []
-    truth = run.true_model or {}
-    return ["model estimate \u00b1 std (true):"] + [
-        f"  {name} {value:.3f} \u00b1 {final.std[name]:.3f}"
-        + (f" ({truth[name]:.3f})" if name in truth else "")
-        for name, value in final.values.items()]
-
-
-def miss_figure(closed, open_loop):
-    """Where the rest of the plan would end (distance to the goal) against time, closed
-    against open loop."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7.5, 3.8))
-    for run, label, color in ((open_loop, "open loop", "C1"), (closed, "closed loop (SPC)",
-                                                                "C2")):
-        t, miss = np.array(run.misses).T
-        ax.plot(t, np.maximum(miss, 1e-4), "o-", ms=3, color=color, label=label)
-    ax.set_yscale("log")
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("predicted miss at the goal [m]")
-    finish(ax, "where the rest of the plan ends, from the true state")
-    return fig
-
-
-def tracking_animation(problem, closed, path, period, fps=8):
-    """An animated GIF of a closed-loop run: the executed path growing, the current plan
-    (each correction as it is adopted) and the robot."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
-    executed = np.array([np.real(np.ravel(f.translation)) for _, f, _ in closed.executed])
-    times = np.array([t for t, _, _ in closed.executed])
-    planar = problem.system.position_dim == 2
-    stack = np.concatenate([executed, positions(closed.plan)[0]])
-    size = {"width": 6.0} if planar else {"size": 6.0}
-    fig, ax = scene_axes(stack, problem.scene, **size)
-    draw_path(ax, closed.plan, "original")
-    mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
-    trail, = ax.plot(*executed[:1].T, **STYLES["executed"])
-    current, = ax.plot(*executed[:1].T, **{**STYLES["corrected"], "label": "current plan"})
-    finish(ax, f"{problem.system.name}: SPC feedback every {period:g} s")
-    plans = [(c.time, positions(c.corrected)[0]) for c in closed.cycles
-             if c.corrected is not None]
-    frames = np.linspace(0, len(times) - 1, min(len(times), 60)).astype(int)
-
-    def draw(k):
-        now = times[k]
-        trail.set_data(*executed[:k + 1, :2].T)
-        if not planar:
-            trail.set_3d_properties(executed[:k + 1, 2])
-        shown = [p for t, p in plans if t <= now]
-        if shown:
-            current.set_data(*shown[-1][:, :2].T)
-            if not planar:
-                current.set_3d_properties(shown[-1][:, 2])
-        return trail, current
-
-    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
-    with atomic_path(path) as temporary:
-        animation.save(temporary, writer=PillowWriter(fps=fps))
-    pyplot().close(fig)
-    return str(path)
-
-
-# --- attitude (SO(3): no position) ----------------------------------------------------------
-AXIS_COLOURS = ("C3", "C2", "C0")  # body x, y, z
-
-
-def attitude_figure(problem, result, title=""):
-    """A correction of an attitude: left, the angle to the goal's attitude over time, the
-    initial path dashed and the corrected solid; right, the body axes' tips on the unit
-    sphere along the corrected path (the initial path's dashed), the goal's axes marked."""
-    plt = pyplot()
-    fig = plt.figure(figsize=(13, 5.4))
-    error_ax = fig.add_subplot(1, 2, 1)
-    sphere_ax = fig.add_subplot(1, 2, 2, projection="3d")
-    goal = problem.goal.fibre.orientation_matrix()
-    paths = [("initial", problem.trajectory)]
-    if result.success:
-        paths.append(("corrected", result.trajectory))
-    for kind, trajectory in paths:
-        samples = trajectory.sample(SAMPLE_STEP)
-        rotations = np.real(samples.fibre.orientation_matrix())
-        relative = np.swapaxes(rotations, -1, -2) @ goal
-        cos = np.clip((np.trace(relative, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
-        error_ax.plot(samples.times, np.degrees(np.arccos(cos)),
-                      **{**STYLES[kind], "label": f"{STYLES[kind]['label']}"})
-        for axis, colour in enumerate(AXIS_COLOURS):
-            style = dict(color=colour, lw=1.8 if kind == "corrected" else 1.0,
-                         ls="-" if kind == "corrected" else "--")
-            sphere_ax.plot(*rotations[:, :, axis].T, **style)
-    for axis, (colour, name) in enumerate(zip(AXIS_COLOURS, "xyz")):
-        sphere_ax.scatter(*goal[:, axis], color=colour, marker="*", s=160, depthshade=False,
-                          label=f"goal body {name} axis")
-        sphere_ax.scatter(*np.real(problem.trajectory.start_fibre.orientation_matrix())[:, axis],
-                          color=colour, marker="s", s=40, depthshade=False)
-    grid = np.linspace(0, 2 * np.pi, 40)
-    for angle in np.linspace(0, np.pi, 7)[1:-1]:  # a light wire sphere
-        sphere_ax.plot(np.sin(angle) * np.cos(grid), np.sin(angle) * np.sin(grid),
-                       np.full_like(grid, np.cos(angle)), color="0.85", lw=0.6)
-    sphere_ax.set_box_aspect((1, 1, 1))
-    for set_lim, set_ticks in ((sphere_ax.set_xlim, sphere_ax.set_xticks),
-                               (sphere_ax.set_ylim, sphere_ax.set_yticks),
-                               (sphere_ax.set_zlim, sphere_ax.set_zticks)):
-        set_lim(-1.05, 1.05)
-        set_ticks([-1, 0, 1])
-    sphere_ax.set_title("body axes along the path (square: start)", fontsize=10)
-    sphere_ax.legend(fontsize=8, loc="upper left")
-    error_ax.set_xlabel("time [s]")
-    error_ax.set_ylabel("angle to the goal attitude [deg]")
-    error_ax.set_ylim(bottom=0)
-    finish(error_ax, title or f"{problem.trajectory.system.name}: attitude error")
-    return fig
+        points.append(scene_extent(problem.scene))
+    return np.vstack(points)
