@@ -9,7 +9,11 @@ Every world is walls extruded from rectangles (trimesh boxes, concatenated):
 - ``tissue.stl``: a 3-D tissue volume, two slabs each with a hole for the needle;
 - ``car_robot.dae``: the robot of the .cfg files (a 1 x 0.5 x 0.3 m body, off its file's
   origin: OMPL.app centres it on the mean of its vertices);
-- ``easy.dae``, ``easy_dynamic_car.cfg``: one wall beside a short drive (the tests' world).
+- ``easy.dae``, ``easy_dynamic_car.cfg``: one wall beside a short drive (the tests' world);
+- ``wall-N.stl`` and ``blocks-N.stl``: the car's worlds of ``ompl_spc.app.generate``'s
+  ``wall_problem`` (a wall across the plane with one 1 m gap) and ``planning_problem`` (10
+  random blocks), seeded, each box a mesh; with ``tissue.stl`` they make the mesh planning
+  floors of ``benchmarks/mesh_planning.py`` (four car problems, three needle goals).
 
 The COLLADA files are written as OMPL.app's are, ``Z_UP``, with the planning plane in the
 file's (x, z): assimp (and ompl-spc's importer) turn them into the planning frame by
@@ -25,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+
+from ompl_spc.app import generate
 
 HERE = Path(__file__).resolve().parent
 SUITE = HERE.parent / "suites" / "meshes"
@@ -65,6 +71,36 @@ GARAGE_PILLARS = [(x, y, x + 0.6, y + 0.6) for x in (-6, 0, 6) for y in (-3.3, 2
 GARAGE_CARS = [(-8.5, 4, -6.7, 7.5), (-4.0, 4, -2.2, 7.5), (1.6, 4, 3.4, 7.5),
                (-8.5, -7.5, -6.7, -4), (1.6, -7.5, 3.4, -4), (4.2, -7.5, 6.0, -4)]
 GARAGE_WALLS = [(-10, -8, 10, -7.5), (-10, 7.5, 10, 8), (-10, -8, -9.5, 8), (9.5, -8, 10, 8)]
+
+
+CAR_SEEDS = {"wall": (1, 2), "blocks": (1, 2)}  # seeds of the car's mesh worlds
+NEEDLE_GOALS = ([0.3, 0.2, 5.0], [-0.4, 0.5, 5.2], [0.8, -0.3, 4.8])  # beyond both slabs
+
+
+def boxes_mesh(obstacles, height=HEIGHT):
+    """Box obstacles of a planar scene (JSON: centre, size, yaw) as one mesh, ``height``
+    tall from z = 0."""
+    parts = []
+    for box in obstacles:
+        part = trimesh.creation.box((*box["size"], height))
+        yaw = box.get("yaw", 0.0)
+        turn = trimesh.transformations.rotation_matrix(yaw, (0, 0, 1))
+        turn[:3, 3] = (*box["center"], height / 2)
+        part.apply_transform(turn)
+        parts.append(part)
+    return trimesh.util.concatenate(parts)
+
+
+def car_mesh_problems():
+    """The generated car problems with their boxes written as one STL each."""
+    makers = {"wall": generate.wall_problem, "blocks": generate.planning_problem}
+    for kind, seeds in CAR_SEEDS.items():
+        for seed in seeds:
+            record = makers[kind](np.random.default_rng(seed))
+            boxes_mesh(record["scene"]["obstacles"]).export(HERE / f"{kind}-{seed}.stl")
+            scene = {**record["scene"], "obstacles": [mesh(f"{kind}-{seed}.stl")]}
+            problem(f"{kind}-{seed}-car", "car", scene, record["start"], record["goal"],
+                    record["tolerance"])
 
 
 def tissue():
@@ -130,11 +166,13 @@ def main():
                                   "robot": car_robot, "obstacles": [mesh("garage.obj")]},
             {"x": -7.0, "y": 0.0, "theta": 0.0, "v": 0.0, "omega": 0.0},
             {"x": -3.1, "y": -5.5, "theta": -1.5708, "v": 0.0, "omega": 0.0})
-    problem("tissue-needle", "needle", {"bounds": {"low": [-3, -3, -1], "high": [3, 3, 6]},
-                                        "robot": {"type": "point"},
-                                        "obstacles": [mesh("tissue.stl")]},
-            {"position": [0.0, 0.0, 0.0], "orientation": [1.0, 0.0, 0.0, 0.0], "v": 1.0,
-             "omega": 0.0}, {"position": [0.3, 0.2, 5.0]}, params={"curvature": 0.2})
+    car_mesh_problems()
+    for i, goal in enumerate(NEEDLE_GOALS, 1):
+        problem(f"tissue-{i}-needle", "needle",
+                {"bounds": {"low": [-3, -3, -1], "high": [3, 3, 6]}, "robot": {"type": "point"},
+                 "obstacles": [mesh("tissue.stl")]},
+                {"position": [0.0, 0.0, 0.0], "orientation": [1.0, 0.0, 0.0, 0.0], "v": 1.0,
+                 "omega": 0.0}, {"position": goal}, params={"curvature": 0.2})
 
 
 if __name__ == "__main__":
