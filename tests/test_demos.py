@@ -1,6 +1,7 @@
 """Every script in demos/ runs from an empty folder, prints what it found and saves its
 figures there; ``ompl-spc demo`` runs the same scripts."""
 
+import re
 from pathlib import Path
 
 import pytest
@@ -32,7 +33,21 @@ def test_demo_command_writes_the_named_file(tmp_path, capsys):
     out = tmp_path / "sub" / "fig.svg"
     assert main(["demo", "car-correction", "-o", str(out)]) == 0
     assert out.stat().st_size > 10_000 and out.read_text().startswith("<?xml")
-    assert "figures saved to" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert printed.count("reached, error") == 1  # the result once, not again by the command
+    assert printed.count(f"figure saved to {out}") == 1
+
+
+def test_an_attitude_reports_its_angle_not_a_position(tmp_path, capsys):
+    assert main(["demo", "spacecraft-attitude", "-o", str(tmp_path / "a.png")]) == 0
+    found = [line for line in capsys.readouterr().out.splitlines() if "reached" in line]
+    assert len(found) == 1 and re.search(r"error [-+.e\d]+ rad, ", found[0]), found
+
+
+def test_a_correction_the_free_stage_solved_says_so(tmp_path, capsys):
+    assert main(["demo", "car-obstacles", "-o", str(tmp_path / "c.png")]) == 0
+    printed = capsys.readouterr().out
+    assert "(free stage)" in printed and "Algorithm 2 was not needed" in printed
 
 
 def test_demo_command_refuses_an_unknown_format(tmp_path, capsys):

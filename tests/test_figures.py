@@ -145,3 +145,20 @@ def test_every_planner_gets_its_own_panel_and_no_path_is_said(car_path):
     assert not [ln for ln in panels["c"].get_lines() if ln.get_label().startswith("best path")]
     for ax in fig.axes:
         assert_inside_view(ax, obstacle_vertices(ax))
+
+
+def test_an_attitude_figure_labels_its_axes_and_gives_no_position_error():
+    import sys
+
+    sys.path.insert(0, str(EXAMPLES / "custom_system"))  # mymodels:spacecraft
+    try:
+        problem = ompl_spc.load_correction_problem(
+            EXAMPLES / "custom_system" / "correct_spacecraft.json")
+        result = ompl_spc.correct(problem.trajectory, problem.goal, problem.tolerance)
+    finally:
+        sys.path.remove(str(EXAMPLES / "custom_system"))
+    error_ax, sphere_ax = figures.attitude_figure(problem, result).axes
+    assert (sphere_ax.get_xlabel(), sphere_ax.get_ylabel(), sphere_ax.get_zlabel()) == (
+        "world x", "world y", "world z")
+    assert error_ax.get_xlabel() and error_ax.get_ylabel()
+    assert "m /" not in figures.summary(result) and " rad" in figures.summary(result)

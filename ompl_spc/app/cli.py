@@ -566,10 +566,11 @@ def _demo(args):
     output = args.output or f"figures/{args.name}.png"
     check_format(output)
     check_output(output)
-    outcome = demos.run(args.name, output)
-    write_stdout(f"{args.name}: {outcome['message']}; figures saved to "
-                 f"{', '.join(outcome['figures'])}\n")
-    return EXIT_OK if outcome["success"] else EXIT_UNSOLVED
+    outcome = demos.run(args.name, output)  # the script prints its result and figures
+    if outcome["success"]:
+        return EXIT_OK
+    print(f"ompl-spc: demo {args.name}: not solved ({outcome['message']})", file=sys.stderr)
+    return EXIT_UNSOLVED
 
 
 class Version(argparse.Action):

@@ -53,6 +53,9 @@ def attitude_figure(problem, result, title=""):
                                (sphere_ax.set_zlim, sphere_ax.set_zticks)):
         set_lim(-1.05, 1.05)
         set_ticks([-1, 0, 1])
+    sphere_ax.set_xlabel("world x")
+    sphere_ax.set_ylabel("world y")
+    sphere_ax.set_zlabel("world z")
     sphere_ax.set_title("body axes along the path (square: start)", fontsize=10)
     sphere_ax.legend(fontsize=8, loc="upper left")
     error_ax.set_xlabel("time [s]")

@@ -20,20 +20,29 @@ def summary(result) -> str:
     """One line on a ``CorrectionResult``."""
     if not result.success:
         return f"FAILED ({result.message}) after {1e3 * result.time_s:.1f} ms"
-    orientation = ("" if result.errors.orientation is None
-                   else f" / {result.errors.orientation:.1e} rad")
-    return (f"reached, error {result.errors.position:.1e} m{orientation}, "
+    errors = " / ".join(text for _, text in _errors(result))
+    return (f"reached, error {errors}, "
             f"{len(result.stretched)} segments stretched, {1e3 * result.time_s:.1f} ms "
             f"({result.stage} stage)")
+
+
+def _errors(result) -> list[tuple[str, str]]:
+    """The final errors the result's group has: a position error only where there is a
+    position (an attitude on SO(3) has none), an orientation error where the goal fixes
+    one."""
+    errors = []
+    if result.trajectory.group.position_dim:
+        errors.append(("position", f"{result.errors.position:.1e} m"))
+    if result.errors.orientation is not None:
+        errors.append(("orientation", f"{result.errors.orientation:.1e} rad"))
+    return errors
 
 
 def correction_details(result) -> list[str]:
     """The numbers of a ``CorrectionResult``, one short line each, for a figure's legend."""
     if not result.success:
         return [f"failed: {result.message}", f"after {1e3 * result.time_s:.1f} ms"]
-    lines = [f"position error {result.errors.position:.1e} m"]
-    if result.errors.orientation is not None:
-        lines.append(f"orientation error {result.errors.orientation:.1e} rad")
+    lines = [f"{kind} error {text}" for kind, text in _errors(result)]
     return lines + [f"{len(result.stretched)} segments stretched",
                     f"{1e3 * result.time_s:.1f} ms ({result.stage} stage)"]
 
