@@ -260,3 +260,51 @@ def test_plan_runs_one_planner():
     code, _, err = run("plan", ROOT / "examples" / "plan_car.json", "--planners", "rrt,kpiece")
     assert code == 2 and "--planner" in err and "one planner" in err
     assert "Traceback" not in err and err.count("\n") == 1
+
+
+def test_examples_lists_every_example_and_suite_once(capsys):
+    from ompl_spc.app.examples import EXAMPLES
+
+    assert main(["examples"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    named = [line.split()[0] for line in lines if line.startswith("  ")]
+    files = sorted(str(p.relative_to(EXAMPLES)) for p in EXAMPLES.rglob("*") if p.is_file()
+                   and p.parts[len(EXAMPLES.parts)] != "suites" and "__pycache__" not in p.parts)
+    suites = sorted(p.name for p in (EXAMPLES / "suites").iterdir() if p.is_dir())
+    assert named == files + suites
+    assert "  fig10               3 problems: car, 10 obstacles" in lines
+    assert "  correct_car_obstacles.json" in "\n".join(lines)
+    assert all(len(line.split(None, 1)) == 2 for line in lines if line.startswith("  "))
+
+
+def test_examples_copy_runs_where_it_was_copied(tmp_path, capsys):
+    from ompl_spc.app.examples import EXAMPLES
+
+    target = tmp_path / "mine"
+    assert main(["examples", "--copy", str(target)]) == 0
+    assert str(target) in capsys.readouterr().out
+    copied = {p.relative_to(target) for p in target.rglob("*") if p.is_file()}
+    shipped = {p.relative_to(EXAMPLES) for p in EXAMPLES.rglob("*") if p.is_file()
+               and "__pycache__" not in p.parts and p.suffix != ".pyc"}
+    assert copied == shipped
+    # a system defined beside its problem file, found there in the copy
+    code, out, err = run("correct", target / "custom_system" / "correct_spacecraft.json",
+                         cwd=tmp_path)
+    assert code == 0 and json.loads(out)["success"], err
+
+
+@pytest.mark.parametrize("case", ["not empty", "a file", "force alone"])
+def test_examples_copy_refuses_in_one_line(tmp_path, capsys, case):
+    target = tmp_path / "there"
+    if case == "not empty":
+        target.mkdir()
+        (target / "mine.json").write_text("{}")
+    elif case == "a file":
+        target.write_text("x")
+    argv = ["examples", "--force"] if case == "force alone" else ["examples", "--copy",
+                                                                  str(target)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and ("--copy" in err or "--force" in err), err
+    if case == "not empty":
+        assert sorted(p.name for p in target.iterdir()) == ["mine.json"]

@@ -1,7 +1,8 @@
 """The built package carries what ``ompl-spc demo``, the built-in benchmark suites and the
 examples need: the sdist and the wheel made from it (``python -m build``) hold demos/ and
-examples/, and the wheel installed into a fresh venv outside the repository runs a demo and
-a one-run suite benchmark from an empty folder, reading nothing from the checkout."""
+examples/, and the wheel installed into a fresh venv outside the repository runs a demo,
+copies its examples (``ompl-spc examples --copy``) and runs one, and a one-run suite
+benchmark, from an empty folder, reading nothing from the checkout."""
 
 import json
 import os
@@ -73,6 +74,13 @@ def test_installed_wheel_runs_a_demo_and_a_suite_benchmark(dist, tmp_path):
     assert "Traceback" not in demo.stderr
     figure = empty / "figures" / "car-correction.png"
     assert figure.stat().st_size > 10_000 and str(figure.relative_to(empty)) in demo.stdout
+
+    listed = run([bin_dir / "ompl-spc", "examples"], cwd=empty, env=env)
+    assert str(venv.resolve()) in listed.stdout.splitlines()[0]  # the wheel's own copy
+    run([bin_dir / "ompl-spc", "examples", "--copy", "mine"], cwd=empty, env=env)
+    run([bin_dir / "ompl-spc", "correct", "mine/correct_car.json", "-o", "fixed.json"],
+        cwd=empty, env=env)
+    assert json.loads((empty / "fixed.json").read_text())["success"]
 
     out = tmp_path / "bench"
     run([bin_dir / "ompl-spc", "benchmark", "fig10", "--runs", "1", "--time", "2", "--out", out],

@@ -40,7 +40,8 @@ commands:
   track PROBLEM               closed-loop tracking with SPC as feedback
   benchmark PROBLEM_OR_SUITE  OMPL Benchmark campaign: logs, database, summary
   convert FILE.cfg            an OMPL.app problem file as a JSON planning problem
-  demo NAME                   run a demo script and save its figures"""
+  demo NAME                   run a demo script and save its figures
+  examples [--copy DIR]       list the shipped examples and suites, or copy them"""
 EPILOG = """\
 Files are JSON, or JSON Lines when they end in .jsonl (one problem a line, one
 result a line, in order); plan and benchmark also read OMPL.app's .cfg files.
@@ -573,6 +574,21 @@ def _demo(args):
     return EXIT_UNSOLVED
 
 
+def _examples(args):
+    """``ompl-spc examples``: the list on stdout, or the copy and where it went."""
+    from . import examples
+
+    if args.copy is None:
+        if args.force:
+            raise InputError("--force", "goes with --copy DIR")
+        write_stdout(examples.listing())
+        return EXIT_OK
+    target = examples.copy(args.copy, args.force)
+    write_stdout(f"examples and suites copied to {target}: try 'ompl-spc correct "
+                 f"{target / 'correct_car.json'}'\n")
+    return EXIT_OK
+
+
 class Version(argparse.Action):
     """``--version``: this package's and OMPL's versions, from the installed metadata."""
 
@@ -601,84 +617,114 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser,
                                      metavar="COMMAND", help=argparse.SUPPRESS,  # listed above
                                      prog="ompl-spc")
+    for add in (_add_simulate, _add_correct, _add_plan, _add_simplify, _add_track,
+                _add_benchmark, _add_convert, _add_demo, _add_examples):
+        add(commands)
+    return parser
 
-    def command(name, metavar, help_text, handler, reads):
-        sub = commands.add_parser(name, help=help_text, description=help_text,
-                                  formatter_class=HelpFormatter)
-        sub.add_argument("problem", metavar=metavar,
-                         help=f"{reads}: a JSON file, or JSON Lines (one a line) when it ends "
-                         "in .jsonl")
-        sub.add_argument("-o", "--output", default=None, metavar="FILE",
-                         help=OUTPUT_HELP.get(name, "the result") + OUTPUT_FILE)
-        sub.set_defaults(handler=handler, check=None)
-        return sub
 
-    def quiet(sub, unit="problem"):
-        sub.add_argument("-q", "--quiet", action="store_true",
-                         help="no progress on stderr (default: a progress bar on a terminal, "
-                         f"else one line per finished {unit})")
+# --- the options several commands share: one definition each ------------------------------
+SAFETY_NET = "seconds per problem: a safety net far above the work"
+WORK = ("which decides the answer whatever the machine's speed (default: the library's, "
+        "5000)")
 
-    sim = command("simulate", "TRAJECTORY", "integrate a trajectory", _simulate,
-                  "trajectory")
+
+def _seed_option(sub, help_text):
+    sub.add_argument("--seed", type=seed, default=0, metavar="N", help=help_text)
+
+
+def _time_option(sub, default, help_text, *aliases):
+    sub.add_argument("--time", *aliases, dest="time", type=seconds, default=default,
+                     metavar="S", help=help_text)
+
+
+def _iterations_option(sub, help_text):
+    sub.add_argument("--iterations", type=count, default=None, metavar="N", help=help_text)
+
+
+def _optimize_option(sub, help_text):
+    sub.add_argument("--optimize", choices=OBJECTIVES, default=None, help=help_text)
+
+
+def _quiet_option(sub, unit="problem"):
+    sub.add_argument("-q", "--quiet", action="store_true",
+                     help="no progress on stderr (default: a progress bar on a terminal, "
+                     f"else one line per finished {unit})")
+
+
+def _records_command(commands, name, metavar, help_text, handler, reads):
+    """A command that reads a problem file of records and writes one result per record."""
+    sub = commands.add_parser(name, help=help_text, description=help_text,
+                              formatter_class=HelpFormatter)
+    sub.add_argument("problem", metavar=metavar,
+                     help=f"{reads}: a JSON file, or JSON Lines (one a line) when it ends "
+                     "in .jsonl")
+    sub.add_argument("-o", "--output", default=None, metavar="FILE",
+                     help=OUTPUT_HELP.get(name, "the result") + OUTPUT_FILE)
+    sub.set_defaults(handler=handler, check=None)
+    return sub
+
+
+# --- one function a command ---------------------------------------------------------------
+def _add_simulate(commands):
+    sim = _records_command(commands, "simulate", "TRAJECTORY", "integrate a trajectory",
+                           _simulate, "trajectory")
     sim.add_argument("--step", type=step, default=None, metavar="S",
                      help="also sample states every S seconds (default: piece ends only)")
     sim.set_defaults(check=_check_step)
-    cor = command("correct", "PROBLEM", "symmetry path correction (Alg. 1, or Alg. 2 with a "
-                  "scene)", _correct, "correction problem")
+
+
+def _add_correct(commands):
+    cor = _records_command(commands, "correct", "PROBLEM", "symmetry path correction (Alg. "
+                           "1, or Alg. 2 with a scene)", _correct, "correction problem")
     cor.add_argument("--method", choices=("newton", "cg"), default="newton",
                      help="solver for the stretch factors")
-    cor.add_argument("--seed", type=seed, default=0, metavar="N",
-                     help="seed of the segment selections")
-    cor.add_argument("--iterations", type=count, default=None, metavar="N",
-                     help="solver iterations per problem: the work budget, which decides the "
-                     "answer whatever the machine's speed (default: the library's, 5000)")
-    cor.add_argument("--time", "--time-budget", dest="time", type=seconds, default=60.0,
-                     metavar="S", help="seconds per problem: a safety net far above the work "
-                     "(--iterations)")
-    pln = command("plan", "PROBLEM", "plan with RRT-Correct or an OMPL control planner",
-                  _plan, "planning problem")
+    _seed_option(cor, "seed of the segment selections")
+    _iterations_option(cor, f"solver iterations per problem: the work budget, {WORK}")
+    _time_option(cor, 60.0, f"{SAFETY_NET} (--iterations)", "--time-budget")
+
+
+def _add_plan(commands):
+    pln = _records_command(commands, "plan", "PROBLEM", "plan with RRT-Correct or an OMPL "
+                           "control planner", _plan, "planning problem")
     pln.add_argument("--planner", "--planners", dest="planner", default="rrt-correct",
                      metavar="NAME",
                      help="rrt-correct, rrt-correct-bi, rrt, kpiece, est, rrt+spc, kpiece+spc, "
                      "est+spc; RRT-Correct's planners take settings: "
                      "NAME:OPTION=VALUE[:OPTION=VALUE...]")
-    pln.add_argument("--time", type=seconds, default=10.0, metavar="S",
-                     help="seconds per problem: the planner's budget (RRT-Correct returns at its "
-                     "first exact path, or after --iterations)")
-    pln.add_argument("--iterations", type=count, default=None, metavar="N",
-                     help="RRT-Correct's tree iterations per problem, a bound on its work "
-                     "that does not depend on the machine's speed (default: until --time)")
-    pln.add_argument("--seed", type=seed, default=0, metavar="N",
-                     help="seeds OMPL's random numbers (with N + 1: OMPL refuses 0)")
-    pln.add_argument("--optimize", choices=OBJECTIVES, default=None,
-                     help="minimise the path's duration (s) or length (m): RRT-Correct then "
+    _time_option(pln, 10.0, "seconds per problem: the planner's budget (RRT-Correct returns "
+                 "at its first exact path, or after --iterations)")
+    _iterations_option(pln, "RRT-Correct's tree iterations per problem, a bound on its work "
+                       "that does not depend on the machine's speed (default: until --time)")
+    _seed_option(pln, "seeds OMPL's random numbers (with N + 1: OMPL refuses 0)")
+    _optimize_option(pln, "minimise the path's duration (s) or length (m): RRT-Correct then "
                      "searches until --time or --iterations and simplifies; +spc planners "
                      "simplify their corrected path (default: the first exact path)")
-    quiet(pln)
+    _quiet_option(pln)
 
-    smp = command("simplify", "PROBLEM", "make an exact path cheaper, still exact: shortcuts "
-                  "and stretch optimisation by SPC", _simplify,
-                  "correction problem whose trajectory reaches its goal, or plan result "
-                  "(with --problem)")
+
+def _add_simplify(commands):
+    smp = _records_command(commands, "simplify", "PROBLEM", "make an exact path cheaper, "
+                           "still exact: shortcuts and stretch optimisation by SPC", _simplify,
+                           "correction problem whose trajectory reaches its goal, or plan "
+                           "result (with --problem)")
     smp.add_argument("--problem", dest="planning_problem", default=None, metavar="FILE",
                      help="the planning problem(s) a plan result solved (goal, tolerance, "
                      "scene); JSON Lines pair with the results line by line")
     smp.add_argument("--objective", choices=OBJECTIVES, default="duration",
                      help="what to minimise: duration (s) or length (m the robot travels)")
-    smp.add_argument("--iterations", type=count, default=None, metavar="N",
-                     help="work per problem (solver iterations and their like), which decides "
-                     "the answer whatever the machine's speed (default: the library's, 5000)")
-    smp.add_argument("--time", type=seconds, default=60.0, metavar="S",
-                     help="seconds per problem: a safety net far above the work")
-    smp.add_argument("--seed", type=seed, default=0, metavar="N",
-                     help="seed of the shortcuts and corrections")
+    _iterations_option(smp, f"work per problem (solver iterations and their like), {WORK}")
+    _time_option(smp, 60.0, SAFETY_NET)
+    _seed_option(smp, "seed of the shortcuts and corrections")
     smp.set_defaults(check=_pair_plans)
-    quiet(smp)
+    _quiet_option(smp)
 
-    trk = command("track", "PROBLEM", "closed-loop tracking under disturbances, SPC as "
-                  "feedback (paper section 7)", _track, "tracking problem")
-    trk.add_argument("--seed", type=seed, default=0, metavar="N",
-                     help="seed of the disturbances (and OMPL's, with N + 1)")
+
+def _add_track(commands):
+    trk = _records_command(commands, "track", "PROBLEM", "closed-loop tracking under "
+                           "disturbances, SPC as feedback (paper section 7)", _track,
+                           "tracking problem")
+    _seed_option(trk, "seed of the disturbances (and OMPL's, with N + 1)")
     trk.add_argument("--open-loop", action="store_true",
                      help="execute the plan without corrections, for comparison")
     trk.add_argument("--period", type=seconds, default=0.5, metavar="S",
@@ -687,11 +733,12 @@ def build_parser() -> argparse.ArgumentParser:
                      help="failed corrections in a row before replanning")
     trk.add_argument("--no-estimate", action="store_true",
                      help="correct with the nominal model (no online estimate of its error)")
-    trk.add_argument("--time", type=seconds, default=300.0, metavar="S",
-                     help="seconds the first plan may take when the problem has none: a "
-                     "safety net far above RRT-Correct's work")
-    quiet(trk)
+    _time_option(trk, 300.0, "seconds the first plan may take when the problem has none: a "
+                 "safety net far above RRT-Correct's work")
+    _quiet_option(trk)
 
+
+def _add_benchmark(commands):
     from .benchmark import DEFAULT_PLANNERS, MAX_RUNS
     from .suites import names as suite_names
 
@@ -710,29 +757,28 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--runs", type=runs, default=None, metavar="N",
                        help=f"runs per planner and problem, at most {MAX_RUNS} (default: "
                        f"{DEFAULT_RUNS}, or a .cfg's run_count)")
-    bench.add_argument("--time", type=seconds, default=None, metavar="S",
-                       help=f"seconds per run, each planner's budget (default: "
-                       f"{DEFAULT_TIME:g}, or a .cfg's time_limit)")
+    _time_option(bench, None, f"seconds per run, each planner's budget (default: "
+                 f"{DEFAULT_TIME:g}, or a .cfg's time_limit)")
     bench.add_argument("-o", "--out", "--output", dest="output", required=True,
                        metavar="DIR", help="new (or empty) folder for logs, database and plots")
     bench.add_argument("--force", action="store_true",
                        help="write into DIR even if it holds files (those of the same "
                        "names are replaced)")
-    bench.add_argument("--seed", type=seed, default=0, metavar="N",
-                       help="campaign seed; each run's OMPL seed follows from it, the "
-                       "problem, the planner and the run index")
+    _seed_option(bench, "campaign seed; each run's OMPL seed follows from it, the problem, "
+                 "the planner and the run index")
     bench.add_argument("--jobs", type=jobs, default=1, metavar="N",
                        help="parallel worker processes, at most the number of CPUs")
-    bench.add_argument("--optimize", choices=OBJECTIVES, default=None,
-                       help="set this optimisation objective on every run: RRT-Correct "
-                       "searches on for the whole --time and simplifies, +spc planners "
-                       "simplify; their cost against time goes into the progress table")
+    _optimize_option(bench, "set this optimisation objective on every run: RRT-Correct "
+                     "searches on for the whole --time and simplifies, +spc planners "
+                     "simplify; their cost against time goes into the progress table")
     bench.add_argument("--cluster", default=None, metavar="ADDRESS",
                        help="Dask scheduler address (tcp://host:port) to run on instead "
                        "(default: this machine)")
-    quiet(bench, "run")
+    _quiet_option(bench, "run")
     bench.set_defaults(run=_benchmark)
 
+
+def _add_convert(commands):
     conv = commands.add_parser("convert", help="an OMPL.app problem file as a JSON planning "
                                "problem", description="write an OMPL.app problem configuration "
                                "(.cfg) as a JSON planning problem (mesh paths relative to the "
@@ -742,6 +788,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="JSON file, written atomically (default: stdout)")
     conv.set_defaults(run=_convert)
 
+
+def _add_demo(commands):
     demo = commands.add_parser("demo", help="run a demo and save its figures",
                                description="run a demo (a script in demos/) and save its "
                                "figures", formatter_class=HelpFormatter)
@@ -751,7 +799,20 @@ def build_parser() -> argparse.ArgumentParser:
                       help="main figure file; its suffix sets the format "
                       "(default: figures/NAME.png)")
     demo.set_defaults(run=_demo)
-    return parser
+
+
+def _add_examples(commands):
+    ex = commands.add_parser("examples", help="list the shipped examples and suites, or copy "
+                             "them", description="list the example problems and benchmark "
+                             "suites that ship with ompl-spc, one line each, or copy them into "
+                             "a folder (for a wheel, whose copy sits in site-packages)",
+                             formatter_class=HelpFormatter)
+    ex.add_argument("--copy", default=None, metavar="DIR",
+                    help="copy every example and suite into DIR, a new or empty folder")
+    ex.add_argument("--force", action="store_true",
+                    help="with --copy: write into DIR even if it holds files (those of the "
+                    "same names are replaced)")
+    ex.set_defaults(run=_examples)
 
 
 def _check_options(args):
