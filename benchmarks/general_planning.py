@@ -6,10 +6,14 @@ and base limits, collisions).
 
     python benchmarks/general_planning.py [--planners rrt-correct-bi,rrt-correct]
         [--seeds 1] [--problems bugtrap,kink,...] [--systems unicycle,trailer]
+        [--clock cpu|wall] [--scale 1]
 
 Time limits: 60 s a run for the unicycle, 120 s for the trailer (``--scale`` multiplies
-them).  The trailer's scene checks the car's box (the trailer's part is checked where the
-scene takes robots of several parts).
+them), of this process's CPU time (``--clock cpu``, the default: the planner's own work,
+which other processes on a busy machine do not eat) or of wall-clock time.  The trailer's
+robot is two parts, the car's box and the trailer's (``TRAILER_ROBOT``), both checked
+along the whole path; where the unicycle's goal would put the trailer into a wall (the bug
+trap's, the bay's) its goal is moved forward (``TRAILER_GOALS``).
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ from vehicles import car_trailer  # noqa: E402 (the user-code example, SPEC sect
 
 TOLERANCE = 0.02
 ROBOT = Shape("box", size=np.array([0.5, 0.25]))
+TRAILER_ROBOT = [ROBOT, Shape("box", size=np.array([0.4, 0.25]),  # the trailer's box,
+                              offset=np.array([0.1, 0.0, 0.0]))]  # its axle 0.1 m behind its centre
 TIME = {"unicycle": 60.0, "trailer": 120.0}
 
 
@@ -62,12 +68,17 @@ SCENES = {
              _boxes(([3.0, 2.0], [0.3, 4.0])),
              [1.0, 1.0, 0.0], [5.0, 1.0, np.pi]),
 }
+TRAILER_GOALS = {"bugtrap": [5.45, 3.0, 0.0], "parallelpark": [2.0, 0.2, 0.0]}
 
 
 def make_problem(system_name, scene_name):
-    system = car_trailer({}) if system_name == "trailer" else system_from("unicycle")
+    trailer = system_name == "trailer"
+    system = car_trailer({}) if trailer else system_from("unicycle")
     low, high, obstacles, start, goal = SCENES[scene_name]
-    scene = Scene(low, high, ROBOT, obstacles)
+    if trailer:
+        goal = TRAILER_GOALS.get(scene_name, goal)
+    scene = Scene(low, high, TRAILER_ROBOT if trailer else ROBOT, obstacles,
+                  frames=system.frames, rest_base=system.limits.rest())
     base = np.zeros(system.m)
     return Problem(system, scene, (SE2(np.array(start, float)), base),
                    Goal(SE2(np.array(goal, float)), base.copy()), TOLERANCE)
@@ -85,26 +96,37 @@ def verify(problem, trajectory):
     return exact, errors.position, errors.orientation
 
 
+def budget(clock, limit):
+    """(wall-clock limit for OMPL, stop callable or None) of a ``limit`` s budget."""
+    if clock == "wall":
+        return limit, None
+    began = time.process_time()
+    return 20.0 * limit, lambda: time.process_time() - began > limit
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planners", default="rrt-correct-bi,rrt-correct")
     parser.add_argument("--systems", default="unicycle,trailer")
     parser.add_argument("--problems", default=",".join(SCENES))
     parser.add_argument("--seeds", type=int, default=1)
+    parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
     parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
     args = parser.parse_args(argv)
     rows = []
-    print(f"{'system':9} {'scene':13} {'planner':15} {'seed':>4} {'exact':>6} {'time s':>7} "
-          f"{'pos err':>9} {'ori err':>9} {'pieces':>6} {'dur s':>6}", flush=True)
+    print(f"{'system':9} {'scene':13} {'planner':15} {'seed':>4} {'exact':>6} {'cpu s':>7} "
+          f"{'wall s':>7} {'pos err':>9} {'ori err':>9} {'pieces':>6} {'dur s':>6}", flush=True)
     for planner in args.planners.split(","):
         for system_name in args.systems.split(","):
             for scene_name in args.problems.split(","):
                 for seed in range(1, args.seeds + 1):
                     problem = make_problem(system_name, scene_name)
                     limit = TIME[system_name] * args.scale
-                    began = time.perf_counter()
-                    result = plan(problem, planner, limit, seed=seed)
-                    elapsed = time.perf_counter() - began
+                    wall_limit, stop = budget(args.clock, limit)
+                    cpu, wall = time.process_time(), time.perf_counter()
+                    result = plan(problem, planner, wall_limit, stop=stop, seed=seed)
+                    cpu, wall = time.process_time() - cpu, time.perf_counter() - wall
+                    elapsed = cpu if args.clock == "cpu" else wall
                     exact, ep, eo = (verify(problem, result.trajectory) if result.has_path
                                      else (False, np.inf, np.inf))
                     exact = exact and elapsed <= limit + 1.0
@@ -112,7 +134,7 @@ def main(argv=None):
                     d = result.trajectory.duration if result.has_path else 0.0
                     rows.append((system_name, scene_name, planner, exact, elapsed))
                     print(f"{system_name:9} {scene_name:13} {planner:15} {seed:4d} "
-                          f"{str(exact):>6} {elapsed:7.1f} {ep:9.2e} {eo:9.2e} {n:6d} "
+                          f"{str(exact):>6} {cpu:7.1f} {wall:7.1f} {ep:9.2e} {eo:9.2e} {n:6d} "
                           f"{d:6.1f}", flush=True)
     print()
     for planner in args.planners.split(","):
@@ -122,7 +144,7 @@ def main(argv=None):
             times = sorted(r[4] for r in mine if r[3])
             median = f"{times[len(times) // 2]:.1f} s" if times else "-"
             print(f"{planner:15} {system_name:9} exact {solved}/{len(mine)}, median time of "
-                  f"the exact {median}")
+                  f"the exact {median} ({args.clock})")
     return 0
 
 

@@ -31,6 +31,9 @@ from ompl_spc.bridge.planners import plan
 from ompl_spc.bridge.problem import load_problem
 from ompl_spc.core.base_control import base_path_within
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from general_planning import budget  # noqa: E402 (a run's CPU or wall-clock budget)
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 MESHES, SUITE = EXAMPLES / "meshes", EXAMPLES / "suites" / "meshes"
 
@@ -52,14 +55,6 @@ def verified(problem, trajectory) -> bool:
     within = bool(np.all(fresh.controls >= low - 1e-9) and np.all(fresh.controls <= high + 1e-9)
                   and np.all(fresh.durations >= 0) and base_path_within(fresh))
     return within and problem.check(fresh).exact
-
-
-def budget(clock, limit):
-    """(wall-clock limit for OMPL, stop callable or None) of a ``limit`` s budget."""
-    if clock == "wall":
-        return limit, None
-    began = time.process_time()
-    return 20.0 * limit, lambda: time.process_time() - began > limit
 
 
 def main(argv=None):
