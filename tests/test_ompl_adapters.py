@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from ompl_spc.bridge.goal_region import GoalRegion
 from ompl_spc.bridge.problem import load_problem
+from ompl_spc.bridge.propagator import make_propagator
 from ompl_spc.bridge.space_information import SystemSpaceInformation, system_of
 from ompl_spc.bridge.spaces import (
     control_values,
@@ -138,6 +139,87 @@ def test_propagation_in_place_over_steps(name):
     got_fibre, got_base = state_to_fibre_base(system, result)
     assert _fibre_error(system, got_fibre, expected.final_fibre) < 1e-9
     np.testing.assert_allclose(got_base, expected.final_base, atol=1e-12)
+
+
+FAST = ["car", "segway", "dynamic_car", "kinematic_car", "unicycle", "needle"]
+
+
+def _builtin(name, slip):
+    system = make_system(name, curvature=0.7 if name == "needle" else None)
+    if slip:  # model parameters other than nominal reach the fast path too
+        system = system.with_model(**{key: 1.0 + 0.1 * (i + 1) for i, key in
+                                      enumerate(system.model)})
+    dim = system.position_dim
+    return system, SystemSpaceInformation(system, None, ([-50.0] * dim, [50.0] * dim))
+
+
+@pytest.mark.parametrize("slip", [False, True])
+@pytest.mark.parametrize("name", FAST)
+def test_fast_propagator_agrees_with_the_generic_path(name, slip):
+    """The built-ins' fast path integrates by the generic path's rules: the same end state
+    to 1e-12 (relative to the distance travelled) over short and long pieces (many
+    sub-steps), in place as OMPL propagates (start is result)."""
+    system, si = _builtin(name, slip)
+    fast, generic = make_propagator(system), make_propagator(system, fast=False)
+    rng = np.random.default_rng(4)
+    start, expected, control = si.allocState(), si.allocState(), si.allocControl()
+    for duration in np.concatenate([rng.uniform(0.01, 0.2, 10), rng.uniform(1.0, 6.0, 10)]):
+        fibre = _random_fibre(system, rng)
+        base = rng.uniform(*system.limits.base_bounds())
+        fibre_base_to_state(system, fibre, base, start)
+        for i, value in enumerate(rng.uniform(*system.limits.control_bounds())):
+            control[i] = float(value)
+        generic(start, control, float(duration), expected)
+        fast(start, control, float(duration), start)
+        got, want = (state_to_fibre_base(system, s) for s in (start, expected))
+        scale = max(1.0, float(np.max(np.abs(want[0].matrix()))))
+        np.testing.assert_allclose(got[0].matrix(), want[0].matrix(), rtol=0, atol=1e-12 * scale)
+        np.testing.assert_allclose(got[1], want[1], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", FAST)
+def test_fast_propagator_does_not_integrate_through_flow(name, monkeypatch):
+    """With numba there, the built-ins' propagation never reaches ``SymmetricSystem.flow``
+    (the generic path); without it, the first-order ones still do not."""
+    from ompl_spc.core import kernels
+
+    system, si = _builtin(name, False)
+    if name not in ("kinematic_car", "unicycle") and kernels.compiled_magnus() is None:
+        pytest.skip("the compiled fast paths need numba")
+    propagate = make_propagator(system)
+    monkeypatch.setattr(system, "flow", None)  # any call of it fails
+    start, control = si.allocState(), si.allocControl()
+    fibre_base_to_state(system, _random_fibre(system, np.random.default_rng(0)),
+                        system.limits.rest(), start)
+    for i in range(system.k):
+        control[i] = 0.0
+    propagate(start, control, 0.1, start)
+
+
+def test_fast_propagator_declines_huge_pieces(monkeypatch):
+    """Past the kernel's sub-step bound a piece goes to the generic path (which refuses or
+    integrates it as any other part would), not into a long compiled loop."""
+    from ompl_spc.core import kernels
+
+    system, si = _builtin("car", False)
+    if kernels.compiled_flow("planar") is None:
+        pytest.skip("the compiled fast paths need numba")
+    calls = []
+    flow = system.flow
+
+    def counted(*args):
+        calls.append(args)
+        return flow(*args)
+
+    propagate = make_propagator(system)
+    monkeypatch.setattr(system, "flow", counted)
+    start, result, control = si.allocState(), si.allocState(), si.allocControl()
+    fibre_base_to_state(system, SE2(np.zeros(3)), np.array([1.0, 1.0]), start)
+    control[0], control[1] = 0.0, 0.0
+    propagate(start, control, 0.1, result)
+    assert not calls
+    propagate(start, control, 2.0 * kernels.MAX_FLOW_STEPS * 0.5, result)  # 2x the bound
+    assert len(calls) == 1
 
 
 @pytest.mark.parametrize("name", ["car", "segway", "needle"])

@@ -19,6 +19,10 @@ import os
 import numpy as np
 
 from .lie import SE3, SO3
+from .planar import GL_NODES as _GL_NODES
+from .planar import GL_WEIGHTS as _GL_WEIGHTS
+from .planar import INTEGRATE as _INTEGRATE
+from .planar import TURN_PER_STEP as _PLANAR_TURN
 
 COMPILED = ("SE3", "SO3")  # groups this kernel integrates
 _compiled = None  # the compiled ``magnus_se3``, False when it cannot be had
@@ -171,3 +175,150 @@ def magnus_se3(twists, steps, substeps, stretch):
         rot[i, 2, 0], rot[i, 2, 1], rot[i, 2, 2] = r20, r21, r22
         trans[i, 0], trans[i, 1], trans[i, 2] = t0, t1, t2
     return rot, trans
+
+
+# --- one piece of a built-in in plain floats: the OMPL propagator's step ---------------------
+# The built-ins' twists (``robots``) in scalar form, by kind; ``bridge.propagator`` picks the
+# kind by the built-in's identity and its tests hold these against the vectorised twists.
+CAR, SEGWAY, STEERED = 0, 1, 2  # planar kinds: turn (omega + bias) v, omega + bias, v tan(phi) / L
+_flows = {}  # name -> compiled flow kernel (False when it cannot be had)
+_NODES = _NEEDLE_TURN = None  # magnus's (which imports this module), set on compiling
+
+
+def compiled_flow(name):
+    """The compiled one-piece kernel ``"planar"`` (``planar_flow``) or ``"needle"``
+    (``needle_flow``), or None (no numba, or ``OMPL_SPC_NUMBA=0``)."""
+    if name not in _flows:
+        _flows[name] = False
+        magnus = compiled_magnus()  # None without numba
+        if magnus is None:
+            return None
+        from numba import njit
+
+        from .magnus import NODES, TURN_PER_STEP
+
+        compile_ = njit(cache=True, nogil=True)
+        if name == "planar":
+            globals()["_planar_rates"] = compile_(planar_rates)
+            _flows[name] = compile_(planar_flow)
+            _flows[name](CAR, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.1, 0.1, 1.0)
+        else:
+            globals().update(_NODES=NODES, _NEEDLE_TURN=TURN_PER_STEP, _magnus=magnus)
+            _flows[name] = compile_(needle_flow)
+            _flows[name](0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.1, 0.1, 1.0, 1.0)
+    return _flows[name] or None
+
+
+MAX_FLOW_STEPS = 1e4  # sub-steps (thousands of rad) past which the kernels decline
+
+
+def planar_rates(kind, p0, p1, p2, v, w):
+    """(forward speed, turn rate) of a planar built-in's twist (speed, 0, turn) at base (v, w):
+    p = (speed_scale, turn_scale, turn_bias), or (speed_scale, turn_scale, wheelbase)."""
+    speed = p0 * v
+    if kind == CAR:
+        return speed, p1 * (w + p2) * speed
+    if kind == SEGWAY:
+        return speed, p1 * w + p2
+    return speed, p1 * speed * np.tan(w) / p2
+
+
+_planar_rates = planar_rates  # the kernels'; its compiled twin once compiled
+_magnus = magnus_se3
+
+
+def planar_flow(kind, p0, p1, p2, v0, w0, a, rho, d, x, y, theta):
+    """(x, y, theta, ok) at the end of one piece from the pose (x, y, theta): the rules of
+    ``planar.PlanarPieces.flow`` (its probes, sub-steps, nodes and heading polynomial) for
+    a twist (speed, 0, turn) of ``planar_rates``; ok False past ``MAX_FLOW_STEPS``."""
+    peak = 0.0
+    for p in range(9):
+        t = d * (p / 8.0)
+        peak = max(peak, abs(_planar_rates(kind, p0, p1, p2, v0 + a * t, w0 + rho * t)[1]))
+    amount = peak * d / _PLANAR_TURN
+    if not amount < MAX_FLOW_STEPS:
+        return x, y, theta, False
+    steps = max(1, int(np.ceil(amount)))
+    h = d / steps
+    speeds = np.empty(8)
+    turns = np.empty(8)
+    px, py, before = 0.0, 0.0, 0.0
+    for s in range(steps):
+        step_turn = 0.0
+        for j in range(8):
+            t = h * (s + _GL_NODES[j])
+            speeds[j], turns[j] = _planar_rates(kind, p0, p1, p2, v0 + a * t, w0 + rho * t)
+            step_turn += turns[j] * _GL_WEIGHTS[j]
+        for j in range(8):
+            row = _INTEGRATE[j]
+            heading = 0.0
+            for i in range(8):
+                heading += turns[i] * row[i]
+            heading = h * heading + before
+            weight = speeds[j] * (h * _GL_WEIGHTS[j])
+            px += weight * np.cos(heading)
+            py += weight * np.sin(heading)
+        before += h * step_turn
+    c, s_ = np.cos(theta), np.sin(theta)
+    return x + c * px - s_ * py, y + s_ * px + c * py, theta + before, True
+
+
+def needle_flow(px, py, pz, qw, qx, qy, qz, v0, w0, a, rho, d, kappa):
+    """(position, quaternion (w, x, y, z), ok) at the end of one needle piece (twist (0, 0,
+    v, kappa v, 0, omega)) from the pose (p, q): the rules of ``magnus.MagnusPieces.flow``
+    (probes, sub-steps, nodes, the Magnus kernel) and the start composed as ``SE3.compose``
+    then ``SO3.floats``; ok False past ``MAX_FLOW_STEPS``."""
+    spacing = d / 8.0
+    angular = linear = change = 0.0
+    lw0 = lw1 = 0.0
+    for p in range(9):
+        t = d * (p / 8.0)
+        v, w = v0 + a * t, w0 + rho * t
+        wx = kappa * v
+        angular = max(angular, np.sqrt(wx * wx + w * w))
+        linear = max(linear, np.sqrt(v * v))
+        if p:
+            change = max(change, abs(wx - lw0) + abs(w - lw1))
+        lw0, lw1 = wx, w
+    turning = change / spacing if spacing > 0 else 0.0
+    amount = (angular + linear + np.sqrt(turning)) * d / _NEEDLE_TURN
+    if not amount < MAX_FLOW_STEPS:
+        return px, py, pz, qw, qx, qy, qz, False
+    steps = max(1, int(np.ceil(amount)))
+    h = d / steps
+    twists = np.zeros((1, steps, 3, 6))
+    for s in range(steps):
+        for j in range(3):
+            t = h * (s + _NODES[j])
+            v = v0 + a * t
+            twists[0, s, j, 2] = v
+            twists[0, s, j, 3] = kappa * v
+            twists[0, s, j, 5] = w0 + rho * t
+    rot, trans = _magnus(twists, np.full(1, h), np.full(1, steps), np.ones(1))
+    n = np.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    w, x, y, z = qw / n, qx / n, qy / n, qz / n
+    r = np.empty((3, 3))
+    r[0, 0], r[0, 1], r[0, 2] = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+    r[1, 0], r[1, 1], r[1, 2] = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+    r[2, 0], r[2, 1], r[2, 2] = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+    m = r @ rot[0]
+    t0, t1, t2 = trans[0, 0], trans[0, 1], trans[0, 2]
+    ex = px + r[0, 0] * t0 + r[0, 1] * t1 + r[0, 2] * t2
+    ey = py + r[1, 0] * t0 + r[1, 1] * t1 + r[1, 2] * t2
+    ez = pz + r[2, 0] * t0 + r[2, 1] * t1 + r[2, 2] * t2
+    trace = m[0, 0] + m[1, 1] + m[2, 2]  # Shepperd's method, as ``_maths.quaternion_floats``
+    if trace > 0:
+        s = 2.0 * np.sqrt(1.0 + trace)
+        return (ex, ey, ez, 0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s,
+                (m[1, 0] - m[0, 1]) / s, True)
+    if m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        return (ex, ey, ez, (m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s,
+                (m[0, 2] + m[2, 0]) / s, True)
+    if m[1, 1] > m[2, 2]:
+        s = 2.0 * np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        return (ex, ey, ez, (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s,
+                (m[1, 2] + m[2, 1]) / s, True)
+    s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+    return (ex, ey, ez, (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s,
+            (m[1, 2] + m[2, 1]) / s, 0.25 * s, True)
