@@ -153,9 +153,12 @@ def test_progress_lines_on_stderr_and_quiet(tmp_path):
 
 def test_plan_result_vocabulary(tmp_path):
     """``solved`` and ``approximate`` are OMPL's and exclude each other; ``exact`` ours."""
-    for planner in ("rrt", "rrt-correct"):
+    # RRT-Correct's work bounded by iterations, its time a safety net (a busy machine gets
+    # the same answer); OMPL's RRT runs for its whole time, whatever it finds
+    for planner, budget in (("rrt", ["--time", "3"]),
+                            ("rrt-correct", ["--iterations", "200", "--time", "600"])):
         code, out, err = run("plan", ROOT / "examples" / "plan_car_free.json", "--planner",
-                             planner, "--time", "3", "--quiet")
+                             planner, *budget, "--quiet")
         result = json.loads(out)
         assert result["solved"] + result["approximate"] == (result["trajectory"] is not None)
         if planner == "rrt-correct":

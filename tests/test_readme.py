@@ -1,5 +1,6 @@
-"""The README's set-up commands are the ones CI runs, its Python examples run as they are,
-and it names no file outside the repository."""
+"""The README's set-up commands are the ones CI runs, its Python examples (and the user
+guide's) run as they are, its commands write only where git ignores, it stays a short read
+that links what it leaves out, and it names no file outside the repository."""
 
 import re
 
@@ -7,11 +8,15 @@ import pytest
 from conftest import ROOT, python
 
 README = ROOT.joinpath("README.md").read_text()
-PYTHON_BLOCKS = [b.split("```")[0] for b in README.split("```python\n")[1:]]
+GUIDE = ROOT.joinpath("docs", "guide.md").read_text()
+PYTHON_BLOCKS = [b.split("```")[0] for text in (README, GUIDE)
+                 for b in text.split("```python\n")[1:]]
+BASH_LINES = [line.split("#")[0].strip() for b in README.split("```bash\n")[3:]
+              for line in b.split("```")[0].splitlines()]
 
 
 def block(containing: str) -> str:
-    """The README's Python example that contains ``containing``."""
+    """The README's (or the user guide's) Python example that contains ``containing``."""
     found = [b for b in PYTHON_BLOCKS if containing in b]
     assert len(found) == 1, f"{len(found)} README examples contain {containing!r}"
     return found[0]
@@ -68,3 +73,27 @@ def test_adding_a_system_example_runs():
     proc = python("-c", block("register_system"), cwd=ROOT)
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     assert "boat: exact" in proc.stdout and "leaked" not in proc.stderr
+
+
+def test_readme_commands_use_the_venv_and_write_where_git_ignores():
+    ignored = [line.strip("/") for line in ROOT.joinpath(".gitignore").read_text().split()
+               if line.endswith("/")]
+    commands = [line for line in BASH_LINES if line]
+    assert len(commands) >= 8 and "source .venv/bin/activate" in commands
+    for line in commands:
+        assert line.startswith(("ompl-spc ", "source .venv/bin/activate")), line
+        words = line.split()
+        for option in ("-o", "--copy"):
+            if option in words:
+                target = words[words.index(option) + 1]
+                assert target.split("/")[0] in ignored, line
+
+
+def test_readme_is_short_and_links_pages_that_exist():
+    assert len(README.splitlines()) <= 250
+    links = re.findall(r"\]\((docs/[\w./-]+)(?:#[\w-]+)?\)", README)
+    pages = {link for link in links if link.endswith(".md")}
+    assert {"docs/guide.md", "docs/formats.md", "docs/systems.md", "docs/benchmarks.md",
+            "docs/design.md"} <= pages
+    for link in links:
+        assert (ROOT / link).exists(), link
