@@ -131,14 +131,16 @@ def test_a_needle_run_estimates_the_true_curvature_within_two_percent_and_correc
 
 
 def test_rrt_correct_max_duration_bounds_the_plan():
+    """Seed 3 finds, within 300 tree iterations (the work, the same on any machine; 60 s
+    is a safety net), a plan and, bounded to 0.8 of its duration, a shorter exact one."""
     problem = problem_for("car", 0)
     free = plan_with(problem, "rrt-correct", 60.0, seed=3, max_iterations=300)
     assert free.exact
     bound = 0.8 * free.trajectory.duration
     bounded = plan_with(problem, "rrt-correct", 60.0, seed=3, max_iterations=300,
                         max_duration=bound)
-    if bounded.exact:
-        assert bounded.trajectory.duration <= bound + 1e-9
+    assert bounded.exact
+    assert bounded.trajectory.duration <= bound + 1e-9
     with pytest.raises(InputError):
         plan_with(problem, "rrt-correct", 1.0, seed=3, max_iterations=1, max_duration=-1.0)
 
