@@ -14,6 +14,7 @@ from scipy.optimize import brentq
 from scipy.spatial.transform import Rotation
 
 from ompl_spc.core.errors import InputError
+from ompl_spc.core.geometry import closed_form
 from ompl_spc.core.lie import SE2, SE3
 from ompl_spc.core.registry import make_system
 from ompl_spc.core.trajectory import Trajectory
@@ -377,6 +378,36 @@ def test_first_collision_matches_dense_exact_sampling(system, robot, runs):
             assert -5e-4 < at < 1e-5
             assert not scene.valid(trajectory.state_at(found)[0])
     assert clear >= runs // 10 and hit >= runs // 10, (clear, hit)
+
+
+@pytest.mark.skipif(not closed_form.compiled_available(), reason="numba is missing")
+@pytest.mark.parametrize("robot", [BOX_ROBOT, {"type": "point"}, {"type": "circle",
+                                                                   "radius": 0.15}])
+def test_compiled_narrow_phase_agrees_with_numpy(robot):
+    """The compiled kernel and the NumPy closed forms find the same first contact (or none)
+    on the same paths among boxes and circles."""
+    rng = np.random.default_rng(7)
+    found = []
+    try:
+        for _ in range(30):
+            scene = random_scene_2d(rng, robot)
+            start = SE2(np.append(rng.uniform(-4, 4, 2), rng.uniform(-np.pi, np.pi)))
+            if not scene.valid(start):
+                continue
+            trajectory = random_trajectory(rng, CAR, start)
+            answers = []
+            for compiled in (True, False):
+                closed_form.use_compiled(compiled)
+                answers.append((scene.first_collision(trajectory),
+                                scene.trajectory_valid(trajectory)))
+            (fast, fast_valid), (slow, slow_valid) = answers
+            assert fast_valid == slow_valid and (fast is None) == (slow is None)
+            if fast is not None:
+                assert fast == pytest.approx(slow, abs=1e-9)
+            found.append(fast is not None)
+    finally:
+        closed_form.use_compiled(True)
+    assert 3 <= sum(found) <= len(found) - 3, found
 
 
 # --- bad input ------------------------------------------------------------------------------

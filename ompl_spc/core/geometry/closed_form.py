@@ -7,6 +7,9 @@ and a cylinder).  ``tests/test_scene.py`` holds these against FCL and exact geom
 
 from __future__ import annotations
 
+import math
+import os
+
 import numpy as np
 
 from .shapes import Shape
@@ -34,6 +37,22 @@ class ClosedForm:
         self.halves = np.array([o.size / 2 if o.type == "box" else np.zeros(dim)
                                 for o in obstacles]).reshape(-1, dim)
         self.rotations = np.array([o.rotation(dim) for o in obstacles]).reshape(-1, dim, dim)
+
+    def margins(self, pos, rot, bounding, exact):
+        """Per state, the distance to the nearest obstacle (``exact``) or its lower bound
+        from the centre distances less ``bounding`` (the part's bounding radius), by the
+        compiled kernel; None where it cannot run (no numba, or not a planar scene)."""
+        kernel = _compiled() if self.dim == 2 else None
+        if kernel is None:
+            return None
+        if not len(self.round):
+            return np.full(len(pos), np.inf)
+        return kernel(np.ascontiguousarray(pos, dtype=float),
+                      np.ascontiguousarray(rot[:, 0, 0]), np.ascontiguousarray(rot[:, 1, 0]),
+                      self.centers, self.rotations[:, 0, 0].copy(),
+                      self.rotations[:, 1, 0].copy(), self.halves, self.radii, self.round,
+                      self.planar_box, self.robot.size / 2 if self.planar_box else np.zeros(2),
+                      float(self.robot_radius), float(bounding), exact)
 
     def centre_distances(self, pos):
         """(N, M) distances from points (the robot's centre) to the obstacles; an upper
@@ -122,3 +141,127 @@ def corner_distance(center, rot, half, other_center, other_rot, other_half):
     corners = center + (_CORNERS * half) @ rot.T
     local = (corners - other_center) @ other_rot
     return float(np.min(np.linalg.norm(np.maximum(np.abs(local) - other_half, 0), axis=1)))
+
+
+# --- the compiled narrow phase ---------------------------------------------------------
+# The NumPy closed forms above spend their time in the overhead of some forty small array
+# operations per query, not in arithmetic; a whole-path check asks a dozen such queries.
+# ``planar_nearest`` does the same arithmetic for every state and obstacle in one compiled
+# loop (numba, compiled on first use and cached beside this file).  Without numba, or with
+# ``OMPL_SPC_NUMBA=0``, the NumPy forms run, with the same results to rounding
+# (``benchmarks/collision.py`` compares them).
+
+_kernel = None  # the compiled ``planar_nearest``; False when it cannot be had
+_enabled = os.environ.get("OMPL_SPC_NUMBA", "1") != "0"
+
+
+def compiled_available() -> bool:
+    """True when the compiled narrow phase can run (numba importable, not switched off)."""
+    return _compiled() is not None
+
+
+def use_compiled(flag: bool):
+    """Switch the compiled narrow phase on or off (for ``benchmarks/collision.py``)."""
+    global _enabled
+    _enabled = bool(flag)
+
+
+def _compiled():
+    global _kernel
+    if not _enabled:
+        return None
+    if _kernel is None:
+        _kernel = False
+        try:
+            from numba import njit
+        except ImportError:
+            return None
+        compile_ = njit(cache=True, nogil=True)
+        globals().update(_outside_2d=compile_(_outside_py), _box_box=compile_(_box_box_py))
+        _kernel = compile_(planar_nearest)
+    return _kernel or None
+
+
+def _outside_py(x, y, hx, hy):
+    """``_outside`` of one point (x, y) in a box's frame."""
+    ex, ey = abs(x) - hx, abs(y) - hy
+    if ex < 0 and ey < 0:
+        return -1.0
+    return math.hypot(max(ex, 0.0), max(ey, 0.0))
+
+
+def _box_box_py(px, py, c, s, rhx, rhy, ox, oy, oc, os_, hx, hy):
+    """``ClosedForm._to_box`` of one planar pair: the robot rectangle at (px, py) turned by
+    (c, s) = (cos, sin), half sizes (rhx, rhy); the obstacle's at (ox, oy), (oc, os_), (hx,
+    hy).  Separating axes, then the nearest corners; -1 when they overlap."""
+    dx, dy = ox - px, oy - py
+    axes = ((c, s), (-s, c), (oc, os_), (-os_, oc))
+    for ax, ay in axes:
+        reach = (rhx * abs(ax * c + ay * s) + rhy * abs(-ax * s + ay * c)
+                 + hx * abs(ax * oc + ay * os_) + hy * abs(-ax * os_ + ay * oc))
+        if abs(dx * ax + dy * ay) > reach:
+            break
+    else:
+        return -1.0
+    best = np.inf
+    for sx, sy in ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)):
+        # a robot corner in the obstacle's frame
+        wx = px + sx * rhx * c - sy * rhy * s - ox
+        wy = py + sx * rhx * s + sy * rhy * c - oy
+        best = min(best, _outside_2d(wx * oc + wy * os_, -wx * os_ + wy * oc, hx, hy))
+        # an obstacle corner in the robot's frame
+        wx = ox + sx * hx * oc - sy * hy * os_ - px
+        wy = oy + sx * hx * os_ + sy * hy * oc - py
+        best = min(best, _outside_2d(wx * c + wy * s, -wx * s + wy * c, rhx, rhy))
+    return best
+
+
+_outside_2d = _outside_py  # the kernel's helpers; their compiled twins once compiled
+_box_box = _box_box_py
+
+
+def planar_nearest(pos, cos, sin, centers, ocos, osin, halves, radii, round_, robot_box,
+                   robot_half, robot_radius, bounding, exact):
+    """Per state (N,), the distance from the robot to its nearest obstacle (``exact``) or
+    the lower bound of ``Scene._margins`` (centre distances less the bounding radius).
+    Exact: only obstacles whose lower bound is below the least centre distance (an upper
+    bound: the robot holds its centre) can be the nearest, as in ``ClosedForm.nearest``."""
+    n, m = pos.shape[0], centers.shape[0]
+    out = np.full(n, np.inf)
+    centre = np.empty(m)
+    for i in range(n):
+        px, py = pos[i, 0], pos[i, 1]
+        upper = np.inf
+        for j in range(m):
+            dx, dy = px - centers[j, 0], py - centers[j, 1]
+            if round_[j]:
+                d = math.hypot(dx, dy) - radii[j]
+            else:
+                d = _outside_2d(dx * ocos[j] + dy * osin[j], -dx * osin[j] + dy * ocos[j],
+                                halves[j, 0], halves[j, 1])
+            centre[j] = d
+            upper = min(upper, d)
+        if not exact:
+            out[i] = upper - bounding
+            continue
+        best = np.inf
+        for j in range(m):
+            if centre[j] - bounding > upper:
+                continue
+            c, s = cos[i], sin[i]
+            if round_[j]:
+                if robot_box:
+                    dx, dy = centers[j, 0] - px, centers[j, 1] - py
+                    d = _outside_2d(dx * c + dy * s, -dx * s + dy * c, robot_half[0],
+                                    robot_half[1]) - radii[j]
+                else:
+                    d = math.hypot(px - centers[j, 0], py - centers[j, 1]) - radii[j] \
+                        - robot_radius
+            elif robot_box:
+                d = _box_box(px, py, c, s, robot_half[0], robot_half[1], centers[j, 0],
+                             centers[j, 1], ocos[j], osin[j], halves[j, 0], halves[j, 1])
+            else:
+                d = centre[j] - robot_radius
+            best = min(best, d)
+        out[i] = best
+    return out

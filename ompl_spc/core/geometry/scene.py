@@ -239,9 +239,16 @@ class Scene:
         margin[need] = self._margins(fibre[need], base[need], exact=True)
         if margin[0] <= 0:
             return 0.0
-        if not earliest and np.any(margin <= 0):
-            return float(times[np.argmax(margin <= 0)])  # a collision, not the first
-        return self._bisect(trajectory, times[:-1], margin[:-1], times[1:], margin[1:], speed)
+        invalid = margin <= 0
+        if not np.any(invalid):
+            hit = np.inf
+        elif not earliest:
+            return float(times[np.argmax(invalid)])  # a collision, not the first
+        else:  # the first invalid sample: no interval after it can hold the first contact
+            hit = float(times[np.argmax(invalid)])
+        before = times[:-1] < hit
+        return self._bisect(trajectory, times[:-1][before], margin[:-1][before],
+                            times[1:][before], margin[1:][before], speed[before], hit)
 
     def _speeds(self, trajectory):
         """Per piece, a bound on the speed of every point of the robot."""
@@ -416,6 +423,11 @@ class Scene:
         pos, placed, _ = self._placements(fibre, base)
         margin = self._bounds_margin(pos)
         for part, (rot, trans, centre) in zip(self._parts, placed):
+            compiled = None if part.shape.is_mesh or self._meshes.size else \
+                part.closed.margins(centre, rot, part.radius, exact)
+            if compiled is not None:
+                margin = np.minimum(margin, compiled)
+                continue
             distances = self._centre_distances(part, centre)
             lower = distances - part.radius
             if not exact:
@@ -428,14 +440,14 @@ class Scene:
             margin = np.minimum(margin, nearest.min(axis=1, initial=np.inf))
         return margin
 
-    def _bisect(self, trajectory, t0, m0, t1, m1, speed):
-        """Earliest invalid time in the intervals (t0, t1] with margins m0 > 0 and m1, or None.
+    def _bisect(self, trajectory, t0, m0, t1, m1, speed, hit=np.inf):
+        """Earliest invalid time in the intervals (t0, t1] with margins m0 > 0 and m1, or None;
+        ``hit`` an invalid time already known (intervals after it are not searched).
 
         All open intervals are cut together into ``_SPLIT`` parts, level by level, until
         certified, short enough, or later than an invalid time already found (eight parts a
         level need a third of the levels of halving, and a level's cost is mostly fixed).
         """
-        hit = np.inf
         fractions = np.arange(1, _SPLIT) / _SPLIT
         while True:
             keep = ~_certified(m0, m1, speed * (t1 - t0)) & (t0 < hit)
