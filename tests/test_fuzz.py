@@ -143,15 +143,17 @@ def exactly_clear(trajectory, scene_json, step=0.005):
 
 
 def random_problem(seed):
-    """A random path, a goal near its end (reachable or not), and discs near the path."""
+    """A random path, a goal near its end (reached by stretching pieces of it, or a random
+    pose nearby), and discs near the path: (trajectory, goal, scene JSON, stretched)."""
     rng = np.random.default_rng(seed)
     name = rng.choice(["car", "segway", "needle"])
     system = generate.system_by_name(name, rng)
     trajectory = generate.random_trajectory(system, rng, pieces=int(rng.integers(3, 16)),
                                             duration=(0.2, 1.2))
-    if rng.random() < 0.6:
+    stretched = rng.random() < 0.6
+    if stretched:
         goal = generate.perturbed_goal(trajectory, rng, count=int(rng.integers(1, 5)),
-                                       factors=(0.5, 2.0))[0]
+                                       factors=(0.5, 2.0)).goal
     else:
         dim = system.group.dim
         goal = trajectory.final_fibre.compose(system.group.exp(rng.normal(0, 0.5, dim)))
@@ -163,19 +165,12 @@ def random_problem(seed):
                           "center": center.tolist(), "radius": float(rng.uniform(0.05, 0.4))})
     scene_json = {"bounds": {"low": (points.min(0) - 5).tolist(),
                              "high": (points.max(0) + 5).tolist()}, "obstacles": obstacles}
-    return trajectory, goal, scene_json
+    return trajectory, goal, scene_json, stretched
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(0, 2**32 - 1), st.sampled_from([1e-3, 1e-2]))
-def test_success_is_always_true(seed, tolerance):
-    trajectory, goal, scene_json = random_problem(seed)
-    scene = parse_scene(scene_json, trajectory.system) if scene_json["obstacles"] else None
-    result = correct(trajectory, goal, tolerance, scene=scene, time_limit=0.5)
-    if not result.success:
-        assert result.trajectory is trajectory and result.message
-        return
-    out = result.trajectory
+def assert_verified(out, goal, tolerance, scene_json):
+    """``out`` ends within ``tolerance`` of ``goal`` by an independent integration, keeps
+    the limits and (with obstacles) is clear of them by plain geometry."""
     fibres, bases = reference_knots(out.system, out.start_fibre, out.start_base, out.controls,
                                     out.durations)  # DOP853, independent of our integrator
     position, orientation = out.group.distance(fibres[-1], goal)
@@ -186,5 +181,30 @@ def test_success_is_always_true(seed, tolerance):
     low, high = out.system.limits.base_bounds()
     assert np.all(bases >= low - 1e-9) and np.all(bases <= high + 1e-9)
     assert np.all(out.durations >= 0) and out.durations.sum() > 0
-    if scene is not None:
+    if scene_json["obstacles"]:
         assert exactly_clear(out, scene_json)
+
+
+SEEDS = range(24)
+
+
+def test_a_success_is_verified_and_a_failure_returns_the_input_path():
+    """Each result is a success an independent check confirms, or a failure that says why
+    and hands back the path it was given (never an unverified one); and most goals made by
+    stretching pieces are reached (9 of 12 when
+    written).  The budget is work (40 solver iterations), so the
+    counts are the same on any machine."""
+    reached = stretched_goals = 0
+    for seed in SEEDS:
+        trajectory, goal, scene_json, stretched = random_problem(seed)
+        tolerance = (1e-3, 1e-2)[seed % 2]
+        scene = parse_scene(scene_json, trajectory.system) if scene_json["obstacles"] else None
+        result = correct(trajectory, goal, tolerance, scene=scene, max_iterations=40)
+        if result.success:
+            assert_verified(result.trajectory, goal, tolerance, scene_json)
+        else:
+            assert result.trajectory is trajectory and result.message
+        stretched_goals += stretched
+        reached += stretched and result.success
+    assert stretched_goals >= 10 and 3 * reached >= 2 * stretched_goals, (reached,
+                                                                           stretched_goals)

@@ -7,6 +7,8 @@ generated goal is reachable by stretching pieces of the given trajectory.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from ..core.registry import make_system
@@ -48,22 +50,39 @@ def random_trajectory(system: System, rng, pieces=20, duration=(0.5, 0.5), contr
     return Trajectory.create(system, fibre, base, np.array(controls), np.array(durations))
 
 
-def perturbed_goal(trajectory: Trajectory, rng, count=3, factors=(0.7, 1.4)):
+class Perturbation(NamedTuple):
+    """A goal made by stretching pieces: the end pose, which pieces and by what factors."""
+
+    goal: object  # a fibre element
+    indices: np.ndarray
+    factors: np.ndarray
+
+
+def perturbed_goal(trajectory: Trajectory, rng, count=3, factors=(0.7, 1.4)) -> Perturbation:
     """Final fibre pose after stretching ``count`` random pieces (within control limits)."""
     count = min(count, trajectory.n_pieces)
     indices = rng.choice(trajectory.n_pieces, size=count, replace=False)
     low, high = (bound[indices] for bound in trajectory.stretch_bounds())
     low = np.maximum(low, factors[0])
     c = rng.uniform(low, np.maximum(low, np.minimum(high, factors[1])))
-    return trajectory.stretched(indices, c).final_fibre, indices, c
+    return Perturbation(trajectory.stretched(indices, c).final_fibre, indices, c)
+
+
+# Built-in parameters that seeded problems vary: per system, parameter -> (low, high) drawn
+# from with an rng, and the value without one.
+VARIED_PARAMETERS = {"needle": {"curvature": ((0.2, 1.0), 0.5)}}
 
 
 def system_by_name(name, rng=None, curvature=None):
-    if name == "needle":
-        if curvature is None:
-            curvature = 0.5 if rng is None else float(rng.uniform(0.2, 1.0))
-        return make_system(name, curvature=curvature)
-    return make_system(name)
+    """A built-in system, its ``VARIED_PARAMETERS`` drawn from ``rng`` (their default
+    without one) unless given (``curvature``: the needle's; systems without it ignore it)."""
+    given = {"curvature": curvature}
+    params = {}
+    for key, (bounds, default) in VARIED_PARAMETERS.get(name, {}).items():
+        value = given.get(key)
+        params[key] = value if value is not None else default if rng is None else \
+            float(rng.uniform(*bounds))
+    return make_system(name, **params)
 
 
 def planning_problem(rng, boxes=10, half_width=10.0, corner=7.0, system="car") -> dict:
