@@ -14,6 +14,7 @@ from ompl import control as oc
 from ompl import util as ou
 
 import ompl_spc
+from ompl_spc.bridge.general_extend import GeneralLibrary
 from ompl_spc.bridge.planners import plan
 from ompl_spc.bridge.problem import Problem
 from ompl_spc.bridge.propagator import make_propagator
@@ -136,6 +137,19 @@ def test_reach_base_brings_the_hitch_angle_exactly_where_asked():
         assert found is not None
         path = Trajectory.create(system, SE2(np.zeros(3)), [z0], *found)
         assert abs(path.final_base[0] - z1) < 1e-6 and base_path_within(path)
+
+
+def test_library_pieces_grow_with_a_large_world_only():
+    """A library piece covers 1 m at the top speed in a dynobench-sized room (the 6 m room's
+    diagonal is 8.5 m) and a tenth of the diagonal of a larger world (the 40 m maze's)."""
+    system = system_from("kinematic_car")  # top speed 5 m/s
+    room = GeneralLibrary.build(system, np.random.default_rng(0), 24, 2, extent=6 * 2 ** 0.5)
+    maze = GeneralLibrary.build(system, np.random.default_rng(0), 24, 2, extent=40 * 2 ** 0.5)
+    plain = GeneralLibrary.build(system, np.random.default_rng(0), 24, 2)
+    assert room.unit == pytest.approx(1.0 / 5.0) and plain.unit == room.unit
+    assert maze.unit == pytest.approx(4 * 2 ** 0.5 / 5.0)
+    assert np.allclose(maze.durations, room.durations * maze.unit / room.unit)
+    assert np.array_equal(maze.controls, room.controls)
 
 
 # --- RRT-Correct, one tree and two ------------------------------------------------------------

@@ -19,7 +19,11 @@ controls are not the base's rates, so:
   so it starts at g T^-1 (``backward_from``).
 
 Durations are set so that a piece covers about ``REACH`` metres at the system's top speed
-(times ``piece_duration``), whatever the speed's units.
+(times ``piece_duration``), whatever the speed's units; in a world larger than the
+dynobench-sized rooms the paths were tuned in, ``SCENE_SHARE`` of its diagonal
+(``extent``): a kinematic car crossing a 40 m maze in 1 m pieces needs a hundred nodes, and
+every node's correction costs with its path's length (``benchmarks/mesh_planning.py``,
+the maze: exact within 60 s CPU with pieces of 4 m and 8 m).
 """
 
 from __future__ import annotations
@@ -30,17 +34,20 @@ import numpy as np
 
 from ..core.base_control import control_grid, moving_controls, top_speed
 
-REACH = 1.0  # m a library piece covers at the top speed (times piece_duration)
+REACH = 1.0  # m a library piece covers at the top speed (times piece_duration), at least
+SCENE_SHARE = 0.1  # of the sampling region's diagonal a library piece covers, at least
 GRID_SHARE = 0.6  # of the library's pieces whose controls come from the grid
 SHORTEST = 0.3  # shortest piece, as a share of the unit duration
 BASE_SLACK = 1e-9  # base limits, with this slack
 
 
-def unit_duration(system, piece_duration=1.0) -> float:
-    """The duration of a library piece: ``REACH`` m at the top speed (``piece_duration``
-    s when the origin does not move), times ``piece_duration``."""
+def unit_duration(system, piece_duration=1.0, extent=None) -> float:
+    """The duration of a library piece: ``REACH`` m, or ``SCENE_SHARE`` of ``extent`` (m,
+    the sampling region's diagonal) when that is longer, at the top speed
+    (``piece_duration`` s when the origin does not move), times ``piece_duration``."""
     speed = top_speed(system)
-    return piece_duration * (REACH / speed if speed > 1e-9 else 1.0)
+    reach = max(REACH, SCENE_SHARE * extent) if extent is not None else REACH
+    return piece_duration * (reach / speed if speed > 1e-9 else 1.0)
 
 
 @dataclass(frozen=True)
@@ -55,9 +62,11 @@ class GeneralLibrary:
     unit: float
 
     @classmethod
-    def build(cls, system, rng, paths=96, pieces=2, piece_duration=1.0):
+    def build(cls, system, rng, paths=96, pieces=2, piece_duration=1.0, extent=None):
+        """``paths`` random paths of ``pieces`` pieces; ``extent`` (m, the diagonal of the
+        region the planner samples, or None) sets their length with ``unit_duration``."""
         k = system.k
-        unit = unit_duration(system, piece_duration)
+        unit = unit_duration(system, piece_duration, extent)
         grid = moving_controls(system, control_grid(system.limits))
         low, high = system.limits.control_bounds()
         controls = rng.uniform(low, high, (paths, pieces, k))
