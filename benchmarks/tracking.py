@@ -10,10 +10,13 @@ machine does not inflate), the replans, and how far the final model estimate is 
 simulated truth (per parameter: median and worst |estimate - true| over the runs); with
 ``--nominal`` also the closed loop without the online estimate (the nominal model in every
 correction, the tracker before issue 19), same seeds, same process.  Then the median cycle
-time against the plan's length.
+time against the plan's length.  ``--harder``: instead, the needle on harder scenes (issue
+25, item 6): plans of 20-40 pieces among spheres 0.15-0.3 m beside the plan (centre to the
+plan; the generator keeps those the plan clears) and a few oriented boxes 0.25-0.5 m beside
+it, tolerance 0.05 m, default disturbances.
 
     python benchmarks/tracking.py [--problems 8] [--seeds 3] [--systems needle car segway]
-                                  [--nominal]
+                                  [--nominal] [--harder]
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ from ompl import util as ou
 from ompl_spc.app import generate
 from ompl_spc.bridge.problem import load_problem
 from ompl_spc.bridge.tracking import TrackingOptions, track
+from ompl_spc.formats import parse_scene
 
 WITHIN = 0.05  # m: the mark's "within 5 cm of the goal"
 
@@ -37,11 +41,41 @@ def problems_of(system, problems, pieces=20):
             for k in range(problems)]
 
 
-def runs(system, problems, seeds, nominal=False, pieces=20):
+def harder_needle(k):
+    """Harder needle scene ``k``: 20-40 pieces, 5-8 spheres 0.15-0.3 m beside the plan, 2-4
+    oriented boxes 0.25-0.5 m beside it (each kept only if the plan clears it)."""
+    rng = np.random.default_rng([k, 125])
+    spec = generate.tracking_problem(rng, system="needle", pieces=int(rng.integers(20, 41)),
+                                     obstacles=(5, 9), gap=(0.15, 0.3))
+    problem = load_problem(spec)
+    points = np.real(problem.plan.sample(0.05).fibre.translation)
+    shapes = spec["scene"]["obstacles"]
+    wanted = len(shapes) + int(rng.integers(2, 5))
+    for _ in range(200):
+        if len(shapes) >= wanted:
+            break
+        beside = points[rng.integers(int(0.2 * len(points)), int(0.9 * len(points)))]
+        side = rng.normal(size=3)
+        centre = beside + side / np.linalg.norm(side) * rng.uniform(0.25, 0.5)
+        quaternion = rng.normal(size=4)
+        box = {"type": "box", "center": centre.tolist(),
+               "size": rng.uniform(0.1, 0.5, 3).tolist(),
+               "orientation": (quaternion / np.linalg.norm(quaternion)).tolist()}
+        if parse_scene(dict(spec["scene"], obstacles=shapes + [box]),
+                       problem.system).trajectory_valid(problem.plan):
+            shapes = shapes + [box]
+    spec["scene"]["obstacles"] = shapes
+    return load_problem(spec)
+
+
+def runs(system, problems, seeds, nominal=False, pieces=20, family=None):
     """Per run: the closed-, open- (and with ``nominal`` nominal-model closed-) loop final
-    errors, every cycle's time, collisions, replans and the final estimate's errors."""
+    errors, every cycle's time and work, collisions, replans and the final estimate's
+    errors.  ``family``: a function of k giving problem k (default: ``problems_of``)."""
     out = defaultdict(list)
-    for problem in problems_of(system, problems, pieces):
+    scenes = (problems_of(system, problems, pieces) if family is None
+              else [family(k) for k in range(problems)])
+    for problem in scenes:
         for seed in range(seeds):
             result = track(problem, seed=seed)
             open_loop = track(problem, seed=seed, options=TrackingOptions(open_loop=True))
@@ -49,6 +83,7 @@ def runs(system, problems, seeds, nominal=False, pieces=20):
             out["open"].append(open_loop.errors.position)
             out["cycles"] += result.cycle_times
             out["cpu"] += result.cycle_cpu_times
+            out["work"] += result.cycle_iterations
             out["collisions"].append(not result.collision_free)
             out["replans"].append(len(result.replan_log))
             for name, value in result.estimate.values.items():
@@ -69,20 +104,25 @@ def main():
                         help="also the closed loop without the online estimate")
     parser.add_argument("--no-lengths", action="store_true",
                         help="skip the cycle time against plan length")
+    parser.add_argument("--harder", action="store_true",
+                        help="only the needle on the harder scenes (harder_needle)")
     args = parser.parse_args()
     ou.setLogLevel(ou.LogLevel.LOG_WARN)  # replans print OMPL's info lines otherwise
     print(f"{'system':8s} {'runs':>5s} {'<= 5 cm':>8s} {'closed median':>14s} {'p90':>8s} "
           f"{'open median':>12s} {'open/closed':>12s} {'collisions':>11s} "
-          f"{'cycle median':>13s} {'(cpu)':>9s} {'replans':>8s}")
+          f"{'cycle median':>13s} {'(cpu)':>9s} {'iterations':>11s} {'replans':>8s}")
     results = {}
-    for system in args.systems:
-        r = results[system] = runs(system, args.problems, args.seeds, args.nominal)
+    family = harder_needle if args.harder else None
+    for system in ["needle"] if args.harder else args.systems:
+        r = results[system] = runs(system, args.problems, args.seeds, args.nominal,
+                                   family=family)
         closed, opened = r["closed"], r["open"]
         print(f"{system:8s} {len(closed):5d} {100 * np.mean(closed <= WITHIN):7.0f}% "
               f"{np.median(closed):12.4f} m {np.percentile(closed, 90):6.3f} m "
               f"{np.median(opened):10.3f} m {np.median(opened) / np.median(closed):11.1f}x "
               f"{int(r['collisions'].sum()):11d} {1e3 * np.median(r['cycles']):10.1f} ms "
-              f"{1e3 * np.median(r['cpu']):6.1f} ms {int(r['replans'].sum()):8d}", flush=True)
+              f"{1e3 * np.median(r['cpu']):6.1f} ms {np.median(r['work']):11.0f} "
+              f"{int(r['replans'].sum()):8d}", flush=True)
     print("\nfinal model estimate against the simulated truth, |estimate - true| over runs")
     for system, r in results.items():
         for key in sorted(k for k in r if k.startswith("model ")):
@@ -96,7 +136,7 @@ def main():
             print(f"  {system:8s} {100 * np.mean(plain <= WITHIN):4.0f}% within 5 cm, median "
                   f"{np.median(plain):.4f} m (open/closed {ratio:.1f}x), "
                   f"{int(r['nominal collisions'].sum())} collisions")
-    if args.no_lengths:
+    if args.no_lengths or args.harder:
         return
     print("\ncycle time against plan length (segway, median over runs)")
     base = None

@@ -63,14 +63,16 @@ class TrackingOptions:
     replan_time: float = 60.0  # s, a replan's safety net
     correction_time: float = 10.0  # s, one correction's safety net
     correction_iterations: int | None = None  # solver iterations one correction may spend;
-    # None: 150 for groups of dimension 3 (the car, the segway), 60 above (the needle),
-    # whose final errors were no better with more (benchmarks/tracking.py) while its cycles
-    # took three times as long
+    # None: ``planar_iterations`` for groups of dimension <= 3, else ``spatial_iterations``
+    planar_iterations: int = 150  # the car, the segway
+    spatial_iterations: int = 60  # the needle: its final errors were no better with more
+    # (benchmarks/tracking.py) while its cycles took three times as long
     open_loop: bool = False  # execute the plan without corrections
     gains: tuple = (2.0, 0.5)  # the base loop's (kp, ki)
     margin: float = 0.25  # corrections aim within this fraction of the problem's tolerance
     clearance: float = 0.1  # m corrected paths keep from obstacles, for what comes between
     position_fallback: bool = True  # near the end, the position alone when the pose fails
+    position_horizon: float = REPLAN_HORIZON  # s before the plan's end: "near the end"
     estimate: bool = True  # estimate the model online; corrections integrate the estimate
     estimator: EstimatorSettings | None = None  # its noise settings; None: the defaults,
     # with ``track`` the simulated localisation's noise (what a sensor's datasheet says)
@@ -81,8 +83,10 @@ class TrackingOptions:
         checks.integer(self.replan_iterations, "replan_iterations", low=1)
         checks.positive(self.replan_time, "replan_time")
         checks.positive(self.correction_time, "correction_time")
-        if self.correction_iterations is not None:
-            checks.integer(self.correction_iterations, "correction_iterations", low=1)
+        for name in ("correction_iterations", "planar_iterations", "spatial_iterations"):
+            if getattr(self, name) is not None:
+                checks.integer(getattr(self, name), name, low=1)
+        checks.positive(self.position_horizon, "position_horizon")
         checks.flag(self.estimate, "estimate")
         checks.instance(self.estimator, EstimatorSettings, "estimator", "EstimatorSettings",
                         optional=True)
@@ -99,6 +103,7 @@ class Cycle:
     seconds: float  # compute time (wall clock)
     cpu_seconds: float = 0.0  # of it, this process's processor time (what a busy machine
     # does not inflate)
+    iterations: int = 0  # the work: solver iterations of its corrections
 
 
 @dataclass(frozen=True)
@@ -144,8 +149,10 @@ class Tracker:
         scene = problem.scene
         self.cautious = (scene.with_margin(self.options.clearance)
                          if scene is not None and self.options.clearance > 0 else None)
-        self.iterations = self.options.correction_iterations or (
-            150 if problem.system.group.dim <= 3 else 60)
+        options = self.options
+        self.iterations = options.correction_iterations or (
+            options.planar_iterations if problem.system.group.dim <= 3
+            else options.spatial_iterations)
         self.base_loop = BaseTracker(problem.system.limits, self.options.gains)
         estimating = self.options.estimate and not self.options.open_loop
         self.estimator = (ModelEstimator(problem.system, self.options.estimator)
@@ -221,7 +228,7 @@ class Tracker:
 
     def _cycle(self, measured_fibre, began):
         """Correct the rest of the plan from the measured pose towards the goal's pose, and
-        in the plan's last ``REPLAN_HORIZON`` s, when that fails (little is left to
+        in the plan's last ``position_horizon`` s, when that fails (little is left to
         stretch), towards its position alone.  The verified path (a success, or a failed
         correction's closest) that ends nearest the goal's position is adopted if nearer
         than the plan would end.  ``began``: when the cycle's work (the estimate's update
@@ -233,15 +240,15 @@ class Tracker:
         projected = rest.with_start(measured_fibre)
         reference_times = np.interp(self.plan_time + rest.knot_times, self.plan.knot_times,
                                     self.reference_knots)
-        late = self.options.position_fallback and rest.duration <= REPLAN_HORIZON
-        candidates = self._corrections(projected, reference_times, late)
+        late = self.options.position_fallback and rest.duration <= self.options.position_horizon
+        candidates, work = self._corrections(projected, reference_times, late)
         miss = self.goal.errors(projected.final_fibre).position
         best = min(candidates, key=lambda c: c.miss, default=None)
         adopted = best if best is not None and best.miss < miss else None
         self.cycles.append(Cycle(self.time, measured_fibre, projected,
                                  None if adopted is None else adopted.path,
                                  time.perf_counter() - began[0],
-                                 time.process_time() - began[1]))
+                                 time.process_time() - began[1], work))
         if adopted is None:
             self.failures += 1
             check = self.problem.scene  # (within the clearance only: a failure like others)
@@ -262,10 +269,11 @@ class Tracker:
         """Verified paths from correcting ``projected`` (whose knots are at
         ``reference_times`` on the reference) with ``work`` times a cycle's iterations
         (and safety net): towards the goal's pose, keeping the clearance where the start
-        allows it, and with ``late`` also towards its position alone when the pose fails."""
+        allows it, and with ``late`` also towards its position alone when the pose fails.
+        Returns them and the solver iterations spent."""
         point = Goal(self.goal.fibre, None, orientation=False)
         goals = [self.goal] + ([point] if late and self.goal.fixes_orientation else [])
-        candidates = []
+        candidates, spent = [], 0
         cautious = self.cautious is not None and bool(np.all(self.cautious.valid(
             projected.start_fibre)))
         share = work * self.iterations // len(goals)
@@ -276,6 +284,7 @@ class Tracker:
                                  options=self._correction_options,
                                  time_limit=work * self.options.correction_time,
                                  max_iterations=share)
+                spent += result.iterations
                 path = result.trajectory if result.success else result.closest
                 if path is not None and _modest(path, projected):
                     candidates.append(Candidate(self.goal.errors(path.final_fibre).position,
@@ -284,7 +293,7 @@ class Tracker:
                     break  # the clearance was not what stood in the way
             if result.success and goal is self.goal:
                 break
-        return candidates
+        return candidates, spent
 
     @property
     def _correction_options(self) -> CorrectionOptions:
@@ -315,7 +324,7 @@ class Tracker:
         if remainder.n_pieces:
             from_here = replace(remainder, system=self.system).with_start(measured_fibre)
             times = now + from_here.knot_times
-            candidates = self._corrections(from_here, times, work=REPLAN_WORK)
+            candidates = self._corrections(from_here, times, work=REPLAN_WORK)[0]
             exact = [c for c in candidates if c.result.success and c.path.duration <= bound]
             if exact:
                 chosen = min(exact, key=lambda c: c.path.duration)
@@ -381,6 +390,10 @@ class TrackResult:
     @property
     def cycle_cpu_times(self) -> list[float]:
         return [c.cpu_seconds for c in self.cycles]
+
+    @property
+    def cycle_iterations(self) -> list[int]:
+        return [c.iterations for c in self.cycles]
 
 
 def track(problem: Problem, plan: Trajectory | None = None, seed: int = 0,

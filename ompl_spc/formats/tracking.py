@@ -69,6 +69,7 @@ def track_result_json(result, system: SymmetricSystem, seed=None) -> dict:
             "replans": result.replans, "replan_log": [_replan_json(r) for r in result.replan_log],
             "model": _model_json(result), "cycle_times_s": result.cycle_times,
             "cycle_cpu_times_s": result.cycle_cpu_times,
+            "cycle_iterations": result.cycle_iterations,
             "duration_s": result.executed[-1][0],
             "misses": [[t, e] for t, e in result.misses],
             "executed": [state_json(system, f, b) for _, f, b in result.executed],
