@@ -20,6 +20,7 @@ from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 from ompl_spc.app.generate import random_trajectory, system_by_name
+from ompl_spc.core import kernels
 from ompl_spc.core.lie import SE2, SE3
 from ompl_spc.core.registry import make_system
 from ompl_spc.core.trajectory import StretchModel, Trajectory
@@ -330,11 +331,12 @@ def test_stretch_model_rejects_repeated_pieces():
         StretchModel(trajectory, [1, 1])
 
 
-@pytest.mark.parametrize("name", ["car", "segway"])
+@pytest.mark.parametrize("name", ["car", "segway", "needle"])
 @pytest.mark.parametrize("seed", range(4))
-def test_planar_stretch_model_matches_stretched_and_matrix_path(name, seed):
-    """SE(2) evaluates the chain in complex numbers: same final pose as the stretched
-    trajectory, and same pose and Jacobian as the generic matrix path."""
+def test_chain_stretch_model_matches_stretched_and_matrix_path(name, seed):
+    """SE(2) evaluates the chain in complex numbers, SE(3) in one compiled call (when numba
+    is there): same final pose as the stretched trajectory, and same pose and Jacobian as
+    the generic matrix path."""
     rng = np.random.default_rng(60 + seed)
     trajectory = random_trajectory(system_by_name(name, rng), rng, pieces=300,
                                    duration=(0.05, 1.2))
@@ -345,15 +347,18 @@ def test_planar_stretch_model_matches_stretched_and_matrix_path(name, seed):
     factors = rng.uniform(0.5, 2.0, size=len(indices))
     model = StretchModel(trajectory, indices)
     matrices = StretchModel(trajectory, indices, fast=False)
-    assert model.fast is not None and matrices.fast is None
+    compiled = name != "needle" or kernels.compiled_chain() is not None
+    assert (model.fast is not None) == compiled and matrices.fast is None
     expected = trajectory.stretched(indices, factors).final_fibre.matrix()
-    np.testing.assert_allclose(model.final(factors), expected, rtol=0, atol=1e-11)
+    scale = max(1.0, float(np.abs(expected).max()))
+    np.testing.assert_allclose(model.final(factors), expected, rtol=0, atol=1e-11 * scale)
     np.testing.assert_allclose(trajectory.final_after_stretch(indices, factors), expected,
-                               rtol=0, atol=1e-11)
+                               rtol=0, atol=1e-11 * scale)
     final, jacobian = model.final_and_jacobian(factors)
     matrix_final, matrix_jacobian = matrices.final_and_jacobian(factors)
-    np.testing.assert_allclose(final, matrix_final, rtol=0, atol=1e-11)
-    np.testing.assert_allclose(jacobian, matrix_jacobian, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(final, matrix_final, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(jacobian, matrix_jacobian, rtol=0,
+                               atol=1e-12 * max(1.0, float(np.abs(matrix_jacobian).max())))
 
 
 # --- dense states and editing ------------------------------------------------------------------

@@ -322,3 +322,84 @@ def needle_flow(px, py, pz, qw, qx, qy, qz, v0, w0, a, rho, d, kappa):
     s = 2.0 * np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
     return (ex, ey, ez, (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s,
             (m[1, 2] + m[2, 1]) / s, 0.25 * s, True)
+
+
+# --- chains of stretched SE(3) pieces: SPC's final pose and its Jacobian -------------------
+def compiled_chain():
+    """The compiled ``se3_chain``, or None (no numba, or ``OMPL_SPC_NUMBA=0``)."""
+    if "chain" not in _flows:
+        _flows["chain"] = False
+        magnus = compiled_magnus()
+        if magnus is None:
+            return None
+        from numba import njit
+
+        compile_ = njit(cache=True, nogil=True)
+        globals().update(_magnus=magnus, _product=compile_(product))
+        _flows["chain"] = compile_(se3_chain)
+        gaps = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()
+        for derivative in (False, True):
+            _flows["chain"](np.zeros((1, 1, 3, 6)), np.ones(1), np.ones(1, dtype=np.int64),
+                            np.ones(1), gaps, derivative, 1e-30)
+    return _flows["chain"] or None
+
+
+def product(a, b):
+    """a @ b of 4 x 4 rigid motions (the last row 0 0 0 1) in a plain loop."""
+    out = np.zeros((4, 4))
+    for i in range(3):
+        for j in range(4):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+        out[i, 3] += a[i, 3]
+    out[3, 3] = 1.0
+    return out
+
+
+_product = product
+
+
+def se3_chain(twists, steps, substeps, stretch, gaps, derivative, complex_step):
+    """(final pose G_0 s_1(c_1) G_1 ... s_k(c_k) G_k (4, 4), d(final)/dc as body twists at the
+    final pose (6, k), zero without ``derivative``) from the stretched pieces' twists at the
+    nodes (as ``magnus_se3``) and the gaps G_j (k + 1, 4, 4): the generic ``StretchModel``
+    (the pieces' derivatives by the complex step, carried to the end by the adjoint of the
+    tail after them) in one call."""
+    k = stretch.shape[0]
+    body = np.zeros((k, 6))
+    pieces = np.zeros((k, 4, 4))
+    if derivative:
+        rot, trans = _magnus(twists, steps, substeps, stretch + 1j * complex_step)
+        for j in range(k):
+            for a in range(3):  # body twist (R^T dt, vee(R^T dR)) of the piece
+                body[j, a] = (rot[j, 0, a].real * trans[j, 0].imag + rot[j, 1, a].real *
+                              trans[j, 1].imag + rot[j, 2, a].real * trans[j, 2].imag) / \
+                    complex_step
+            for a, (row, col) in enumerate(((2, 1), (0, 2), (1, 0))):
+                body[j, 3 + a] = (rot[j, 0, row].real * rot[j, 0, col].imag + rot[j, 1, row].real *
+                                  rot[j, 1, col].imag + rot[j, 2, row].real *
+                                  rot[j, 2, col].imag) / complex_step
+            for a in range(3):
+                for b in range(3):
+                    pieces[j, a, b] = rot[j, a, b].real
+                pieces[j, a, 3] = trans[j, a].real
+            pieces[j, 3, 3] = 1.0
+    else:
+        rot, trans = _magnus(twists, steps, substeps, stretch)
+        for j in range(k):
+            pieces[j, :3, :3] = rot[j]
+            pieces[j, :3, 3] = trans[j]
+            pieces[j, 3, 3] = 1.0
+    columns = np.zeros((6, k))
+    after = np.eye(4)
+    for j in range(k - 1, -1, -1):
+        tail = _product(gaps[j + 1], after)  # G_j s_{j+1} ... G_k
+        if derivative:  # Ad(tail^-1) of the body twist (v, w): (R^T (w x t + v), R^T w)
+            v0, v1, v2, w0, w1, w2 = body[j, 0], body[j, 1], body[j, 2], body[j, 3], \
+                body[j, 4], body[j, 5]
+            t0, t1, t2 = tail[0, 3], tail[1, 3], tail[2, 3]
+            u0, u1, u2 = w1 * t2 - w2 * t1 + v0, w2 * t0 - w0 * t2 + v1, w0 * t1 - w1 * t0 + v2
+            for a in range(3):
+                columns[a, j] = tail[0, a] * u0 + tail[1, a] * u1 + tail[2, a] * u2
+                columns[3 + a, j] = tail[0, a] * w0 + tail[1, a] * w1 + tail[2, a] * w2
+        after = _product(pieces[j], tail)
+    return _product(gaps[0], after), columns

@@ -112,6 +112,13 @@ class MagnusPieces(Pieces):
         if "coefficients" in self.__dict__:
             new.__dict__["coefficients"] = self.coefficients[:, indices, :steps]
 
+    @property
+    def chain(self):
+        """``MagnusChain`` on SE(3) when the kernel is compiled, else None (matrices)."""
+        if self.system.group.name == "SE3" and kernels.compiled_chain() is not None:
+            return MagnusChain
+        return None
+
     def transforms(self, stretch=None, derivative=False):
         """(group batch of end transforms, body twists d/dc or None)."""
         group = self.system.group
@@ -130,6 +137,33 @@ class MagnusPieces(Pieces):
         if not derivative:
             return result, None
         return result.complex_step(COMPLEX_STEP)
+
+
+class MagnusChain:
+    """``G_0 s_1(c_1) G_1 ... s_k(c_k) G_k`` on SE(3) and its Jacobian in one compiled call
+    (``kernels.se3_chain``): the matrix path of ``StretchModel`` makes some twenty NumPy
+    calls on small arrays per evaluation, whose overhead, not arithmetic, is the cost.  The
+    gaps and the pieces' node twists are taken once here; only c changes per call."""
+
+    def __init__(self, trajectory, indices):
+        at, inverse = trajectory.knot_matrices
+        ends = np.append(indices[1:], trajectory.n_pieces)
+        self.gaps = np.ascontiguousarray(np.concatenate([at[indices[:1]],
+                                                         inverse[indices + 1] @ at[ends]]))
+        taken = trajectory.prepared.take(indices)
+        self.twists = np.ascontiguousarray(taken.node_twists)
+        self.steps = np.ascontiguousarray(taken.step_lengths, dtype=float)
+        self.substeps = np.ascontiguousarray(taken.substeps, dtype=np.int64)
+        self.kernel = kernels.compiled_chain()
+
+    def final(self, c):
+        return self.kernel(self.twists, self.steps, self.substeps, np.array(c, dtype=float),
+                           self.gaps, False, COMPLEX_STEP)[0]
+
+    def final_and_jacobian(self, c):
+        """Final pose and, sorted, d(final)/dc as body twists (see ``StretchModel``)."""
+        return self.kernel(self.twists, self.steps, self.substeps, np.array(c, dtype=float),
+                           self.gaps, True, COMPLEX_STEP)
 
 
 def _step_count(group, xi, spacing, durations, counted=True):
