@@ -7,6 +7,7 @@ and base limits, collisions).
     python benchmarks/general_planning.py [--planners rrt-correct-bi,rrt-correct]
         [--seeds 1] [--problems bugtrap,kink,...] [--systems unicycle,trailer]
         [--clock cpu|wall] [--scale 1]
+    python benchmarks/general_planning.py --extensions 20 [--systems ...] [--distance 0.6]
 
 Time limits: 60 s a run for the unicycle, 120 s for the trailer (``--scale`` multiplies
 them), of this process's CPU time (``--clock cpu``, the default: the planner's own work,
@@ -14,6 +15,13 @@ which other processes on a busy machine do not eat) or of wall-clock time.  The 
 robot is two parts, the car's box and the trailer's (``TRAILER_ROBOT``), both checked
 along the whole path; where the unicycle's goal would put the trailer into a wall (the bug
 trap's, the bay's) its goal is moved forward (``TRAILER_GOALS``).
+
+``--extensions N`` measures RRT-Correct's ExtendCorrect alone, in free space, N seeded
+trials a system: a node at the end of two library paths from the origin, a position sample
+``--distance`` m away within 90 degrees of its heading, the library path that ends nearest
+it, and the whole path corrected towards it with RRT-Correct's options, without the
+solver's fallback (all segments at once, ``SolverOptions.fallback``: what RRT-Correct
+gives a position sample) and with it, in the same run: reached samples and CPU seconds.
 """
 
 from __future__ import annotations
@@ -25,14 +33,23 @@ from pathlib import Path
 
 import numpy as np
 
+from ompl_spc.bridge.general_extend import GeneralLibrary
 from ompl_spc.bridge.planners import plan
 from ompl_spc.bridge.problem import Problem
+from ompl_spc.bridge.rrt_correct import GENERAL_PATHS, pose_distance
 from ompl_spc.core.base_control import base_path_within
 from ompl_spc.core.geometry import Scene, Shape
 from ompl_spc.core.goal import Goal
 from ompl_spc.core.lie import SE2
 from ompl_spc.core.registry import system_from
 from ompl_spc.core.trajectory import Trajectory
+from ompl_spc.correction import (
+    CorrectionOptions,
+    ObstacleOptions,
+    SearchOptions,
+    SolverOptions,
+    correct,
+)
 
 EXAMPLE_SYSTEMS = Path(__file__).resolve().parents[1] / "examples" / "custom_system"
 sys.path.insert(0, str(EXAMPLE_SYSTEMS))
@@ -104,6 +121,53 @@ def budget(clock, limit):
     return 20.0 * limit, lambda: time.process_time() - began > limit
 
 
+def _extension_trial(system, library, rng):
+    """(path extended by the library path nearest the sample, the sample) of one trial."""
+    path = None
+    for _ in range(2):
+        fibre = SE2(np.zeros(3)) if path is None else path.final_fibre
+        base = np.zeros(system.m) if path is None else path.final_base
+        _, _, within = library.from_base(system, base)
+        choice = rng.choice(np.flatnonzero(within))
+        new = Trajectory.create(system, fibre, base, library.controls[choice],
+                                library.durations[choice])
+        path = new if path is None else path.then(new)
+    return path
+
+
+def extensions(args):
+    """ExtendCorrect in free space, without and with the solver's fallback (the module)."""
+    print(f"{'system':9} {'fallback':>8} {'reached':>8} {'cpu s':>7}")
+    for system_name in args.systems.split(","):
+        system = car_trailer({}) if system_name == "trailer" else system_from(system_name)
+        library = GeneralLibrary.build(system, np.random.default_rng(5), GENERAL_PATHS * 24)
+        trials = []
+        rng = np.random.default_rng(0)
+        for _ in range(args.extensions):
+            path = _extension_trial(system, library, rng)
+            angle = rng.uniform(-np.pi / 2, np.pi / 2)
+            heading = np.real(path.final_fibre.matrix())[:2, :2] @ [np.cos(angle), np.sin(angle)]
+            towards = np.ravel(path.final_fibre.features()[0]) + args.distance * heading
+            sample = Goal(SE2(np.array([*towards, 0.0])), None, orientation=False)
+            ends, _, within = library.from_base(system, path.final_base)
+            distance = pose_distance(*path.final_fibre.compose(ends).features(), sample)
+            choice = int(np.argmin(np.where(within, distance, np.inf)))
+            trials.append((path.then(Trajectory.create(
+                system, path.final_fibre, path.final_base, library.controls[choice],
+                library.durations[choice])), sample))
+        for fallback in (False, True):
+            reached, began = 0, time.process_time()
+            for seed, (extended, sample) in enumerate(trials):
+                options = CorrectionOptions(
+                    SolverOptions(progress=0.3, last_resort=False, fallback=fallback),
+                    ObstacleOptions(alpha=0.5, restarts=0), SearchOptions(share=0.0), seed=seed)
+                reached += correct(extended, sample, TOLERANCE, original=extended,
+                                   options=options, max_iterations=150).success
+            print(f"{system_name:9} {str(fallback):>8} {reached:4d}/{len(trials):<3d} "
+                  f"{time.process_time() - began:7.2f}", flush=True)
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planners", default="rrt-correct-bi,rrt-correct")
@@ -112,7 +176,12 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, default=1)
     parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
     parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
+    parser.add_argument("--extensions", type=int, default=0,
+                        help="trials of ExtendCorrect alone a system (free space)")
+    parser.add_argument("--distance", type=float, default=0.6, help="m to the samples")
     args = parser.parse_args(argv)
+    if args.extensions:
+        return extensions(args)
     rows = []
     print(f"{'system':9} {'scene':13} {'planner':15} {'seed':>4} {'exact':>6} {'cpu s':>7} "
           f"{'wall s':>7} {'pos err':>9} {'ori err':>9} {'pieces':>6} {'dur s':>6}", flush=True)
