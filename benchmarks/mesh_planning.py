@@ -10,7 +10,7 @@ controls afresh (goal at the problem's tolerance, control and base limits, colli
 - ``needle``: the needle between mesh slabs with a hole (``tissue-*-needle.json``), 90 s,
   floor 2 of 3.
 
-    python benchmarks/mesh_planning.py [--groups maze,bugtrap,car,needle] [--seeds 3]
+    python benchmarks/mesh_planning.py [--groups maze,bugtrap,car,needle] [--seeds 3 | 2,3]
         [--planner rrt-correct] [--clock cpu|wall] [--scale 1]
 
 A run's budget is its time limit (times ``--scale``) of this process's CPU time
@@ -60,20 +60,23 @@ def verified(problem, trajectory) -> bool:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--groups", default=",".join(GROUPS))
-    parser.add_argument("--seeds", type=int, default=3, help="seeds of the .cfg problems")
+    parser.add_argument("--seeds", default="3", help="seeds of the .cfg problems: N (1 to N) "
+                        "or a list (2,3)")
     parser.add_argument("--planner", default="rrt-correct")
     parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
     parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
     args = parser.parse_args(argv)
+    seeds = [int(s) for s in args.seeds.split(",")] if "," in args.seeds \
+        else list(range(1, int(args.seeds) + 1))
     failed = []
     print(f"{'group':8} {'problem':22} {'seed':>4} {'exact':>6} {'cpu s':>7} {'wall s':>7} "
           f"{'pieces':>6}", flush=True)
     for group in args.groups.split(","):
-        files, seeds, limit, (floor, of) = GROUPS[group]
+        files, per_file, limit, (floor, of) = GROUPS[group]
         limit *= args.scale
         exact_runs = runs = 0
         for file in files:
-            for seed in range(1, (seeds or args.seeds) + 1):
+            for seed in (range(1, per_file + 1) if per_file else seeds):
                 problem = load_problem(file)
                 wall_limit, stop = budget(args.clock, limit)
                 cpu, wall = time.process_time(), time.perf_counter()
