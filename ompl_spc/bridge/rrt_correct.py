@@ -47,6 +47,7 @@ HEADING_WEIGHT = 1.0  # metres added to a node's distance to a sample behind it
 FAILURE_PENALTY = 0.5  # metres added to a node's distances per failed extension from it
 TRUNCATION_BACKOFF = 0.3  # s kept clear before the collision of a truncated extension
 MIN_TRUNCATED = 0.3  # s, shortest truncated extension worth a node
+SAMPLES_PER_PIECE = 8  # poses per library piece checked first, all candidates at once
 MAX_LIBRARY_STARTS = 125  # initial base values of the Extend library, at most
 GENERAL_PATHS = 4  # the general form's library: this many times ``library_paths`` paths
 # (from one start, where section 5's has a grid of them)
@@ -61,6 +62,8 @@ class Library:
     durations: np.ndarray  # (G, M, K)
     ends: object  # group batch (G, M): end poses from the identity
     end_base: np.ndarray  # (G, M, m)
+    samples: object  # group batch (G, M, S): poses along each path from the identity
+    sample_base: np.ndarray  # (G, M, S, m): the base there
 
     @classmethod
     def build(cls, system, rng, grid=5, paths=24, pieces=2, duration=1.0, control_scale=1.0):
@@ -81,7 +84,15 @@ class Library:
             z = nz
         ends = path_transforms(system, np.broadcast_to(starts[:, None], (g, paths, m)),
                                controls, durations)
-        return cls(starts, controls, durations, ends, z)
+        samples, sample_base = path_samples(system, starts, controls, durations)
+        return cls(starts, controls, durations, ends, z, samples, sample_base)
+
+    def sample_states(self, anchor, g, choices):
+        """Poses (len(choices), S) and bases (len(choices), S, m) along library paths
+        ``choices`` of start ``g`` moved to start at ``anchor``."""
+        count, per = self.controls.shape[1], self.sample_base.shape[2]
+        rows = ((g * count + np.asarray(choices))[:, None] * per + np.arange(per)).ravel()
+        return anchor.compose(self.samples[rows]), self.sample_base[g, choices]
 
     def nearest_start(self, base):
         return int(np.argmin(np.sum((self.starts - base) ** 2, axis=1)))
@@ -109,6 +120,27 @@ def path_transforms(system, start_base, controls, durations):
     for k in range(1, pieces):
         ends = ends.compose(transforms[first + k])
     return ends
+
+
+def path_samples(system, starts, controls, durations, per_piece=SAMPLES_PER_PIECE):
+    """Poses from the identity (a batch of G * M * S, S = K * ``per_piece``) and bases (G,
+    M, S, m) at ``per_piece`` evenly spaced times of every piece (its end included) of
+    library paths from ``starts`` (G, m): each a path whose earlier pieces run whole, the
+    sampled piece in part and the later ones not at all."""
+    g, paths, pieces = durations.shape
+    m = system.m
+    fractions = np.arange(1, per_piece + 1) / per_piece
+    share = np.zeros((pieces, per_piece, pieces))  # (sampled piece, fraction, piece)
+    for k in range(pieces):
+        share[k, :, :k] = 1.0
+        share[k, :, k] = fractions
+    share = share.reshape(-1, pieces)  # (S, K)
+    run = durations[:, :, None, :] * share  # (G, M, S, K)
+    count = run.shape[2]
+    base = starts[:, None, None] + np.einsum("gmsk,gmkj->gmsj", run, controls)
+    poses = path_transforms(system, np.broadcast_to(starts[:, None], (g, paths * count, m)),
+                            np.repeat(controls, count, axis=1), run.reshape(g, -1, pieces))
+    return poses, base
 
 
 def nearest_node(positions, orientations, headings, failures, towards: Goal) -> int:
@@ -410,9 +442,16 @@ class RRTCorrect(ob.Planner):
         anchor = lead.final_fibre
         count = lib.controls.shape[1]
         ends = anchor.compose(lib.ends[g * count:(g + 1) * count])
-        ranked = np.argsort(pose_distance(*ends.features(), towards))
+        ranked = np.argsort(pose_distance(*ends.features(), towards))[:EXTENSION_TRIES]
+        clear = np.ones(len(ranked), dtype=bool)
+        if self.scene is not None:  # a library path through an obstacle at a sample collides
+            fibre, base = lib.sample_states(anchor, g, ranked)
+            clear = np.all(self.scene.margins(fibre, base).reshape(len(ranked), -1) > 0,
+                           axis=1)
         nearest = None
-        for choice in ranked[:EXTENSION_TRIES]:
+        for choice, free in zip(ranked, clear):
+            if not free and nearest is not None:
+                continue
             new = lead.then(Trajectory.create(self.system, anchor, lib.starts[g],
                                               lib.controls[g, choice], lib.durations[g, choice]))
             if end_goal is not None and end_goal.fixes_base:
@@ -423,7 +462,7 @@ class RRTCorrect(ob.Planner):
             new = Trajectory.create(self.system, path.final_fibre, path.final_base,
                                     new.controls, new.durations)
             nearest = new if nearest is None else nearest
-            if self.scene is None or self.scene.trajectory_valid(new):
+            if free and (self.scene is None or self.scene.trajectory_valid(new)):
                 return Extension(_joined(path, new), False)
         hit = self.scene.first_collision(nearest)  # all collide: keep the nearest's free start
         keep = hit - min(TRUNCATION_BACKOFF, 0.5 * hit)

@@ -172,6 +172,13 @@ class Scene:
             out = np.minimum(out, self._pairs(part, rot, trans, centre, n, m).reshape(out.shape))
         return out.reshape(*shape, len(self.obstacles))
 
+    def margins(self, fibre, base=None) -> np.ndarray:
+        """min(clearance, distance to the bounds) of each state, > 0 exactly where it is
+        valid: all states at once in NumPy (or the compiled kernel) between primitives,
+        where ``valid`` asks FCL state by state near obstacles."""
+        pos = np.real(np.asarray(fibre.translation))
+        return self._margins(fibre, base, exact=True).reshape(pos.shape[:-1])
+
     def segment_free(self, a, b) -> bool:
         """True when the straight segment between positions ``a`` and ``b`` lies inside the
         bounds and touches no obstacle: one FCL query of a thin box along it (a planar
