@@ -149,3 +149,19 @@ def test_plan_a_cfg_dynamic_car_finds_an_exact_path(tmp_path):
     assert code == 0, err
     result = json.loads(out)
     assert result["exact"] and result["collision_free"] and result["goal_error"] <= 0.01
+
+
+@pytest.mark.parametrize("name, sideways", [("wall-1-car", [0.0, 0.0]),
+                                            ("tissue-1-needle", [2.0, 0.0, 0.0])])
+def test_the_mesh_suite_problems_load_with_their_meshes(name, sideways):
+    """The mesh planning floors' problems (benchmarks/mesh_planning.py): the mesh found next
+    to the suite, the start free; the wall blocks the straight way to the goal, the slabs
+    block it 2 m beside the holes the straight way goes through."""
+    from ompl_spc.app.suites import problems
+
+    problem = ompl_spc.load_problem(dict(problems("meshes"))[name])
+    assert problem.scene.obstacles[0].is_mesh
+    assert problem.scene.valid(problem.start[0], problem.start[1])
+    start = np.real(np.ravel(problem.start[0].translation)) + sideways
+    goal = np.real(np.ravel(problem.goal.position)) + sideways
+    assert not problem.scene.segment_free(start, goal)
