@@ -66,7 +66,7 @@ def main(argv=None):
     parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
     parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
     args = parser.parse_args(argv)
-    seeds = [int(s) for s in args.seeds.split(",")] if "," in args.seeds \
+    seeds = [int(s) for s in args.seeds.split(",") if s] if "," in args.seeds \
         else list(range(1, int(args.seeds) + 1))
     failed = []
     print(f"{'group':8} {'problem':22} {'seed':>4} {'exact':>6} {'cpu s':>7} {'wall s':>7} "
