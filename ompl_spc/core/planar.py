@@ -123,20 +123,23 @@ class PlanarPieces(Pieces):
 
         c = self.stretch(stretch)
         heading, weight, total = self._tables
-        phi = c[self.owner, None] * heading
-        e = np.exp(1j * phi)
-        terms = weight * e
-        position = np.bincount(self.owner, terms.sum(1).real, minlength=self.count) + 1j * \
-            np.bincount(self.owner, terms.sum(1).imag, minlength=self.count)
+        phi = (1j * c[self.owner, None]) * heading
+        terms = weight * np.exp(phi)
+        position = self._per_piece(terms.sum(1))
         theta = c * total
         pieces = SE2(np.stack([c * position.real, c * position.imag, theta], -1))
         if not derivative:
             return pieces, None
-        local = terms * (1.0 + 1j * phi)
-        d = np.bincount(self.owner, local.sum(1).real, minlength=self.count) + 1j * \
-            np.bincount(self.owner, local.sum(1).imag, minlength=self.count)
+        d = self._per_piece((terms * (1.0 + phi)).sum(1))
         body = d * np.exp(-1j * theta)
         return pieces, np.stack([body.real, body.imag, total], -1)
+
+    def _per_piece(self, rows):
+        """Complex sums over each piece's rows (the rows themselves with one row a piece)."""
+        if self.single:
+            return rows
+        return np.bincount(self.owner, rows.real, minlength=self.count) + 1j * \
+            np.bincount(self.owner, rows.imag, minlength=self.count)
 
     @property
     def chain(self):

@@ -200,27 +200,37 @@ def random_quaternions(rng, size=()):
 
 
 def so3_right_jacobian_inverse(phi):
-    """J_r^-1(phi): d log(R exp(w)) / dw at w = 0 (closed form)."""
+    """J_r^-1(phi): d log(R exp(w)) / dw at w = 0 (closed form, in plain floats: one 3 x 3
+    per Newton step, where NumPy's per-call overhead would be the cost)."""
     import math
 
-    theta = math.hypot(*phi)
-    k = np.array([[0.0, -phi[2], phi[1]], [phi[2], 0.0, -phi[0]], [-phi[1], phi[0], 0.0]])
+    x, y, z = (float(v) for v in phi)
+    theta = math.sqrt(x * x + y * y + z * z)
     if theta < 1e-6:
-        return np.eye(3) + 0.5 * k + (k @ k) / 12.0
-    coef = 1.0 / theta**2 - (1.0 + np.cos(theta)) / (2.0 * theta * np.sin(theta))
-    return np.eye(3) + 0.5 * k + coef * (k @ k)
+        coef = 1.0 / 12.0
+    else:
+        coef = 1.0 / theta**2 - (1.0 + math.cos(theta)) / (2.0 * theta * math.sin(theta))
+    # I + K / 2 + coef K^2 with K = hat(phi), K^2 = phi phi^T - theta^2 I
+    xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
+    return np.array([[1.0 - coef * (yy + zz), -0.5 * z + coef * xy, 0.5 * y + coef * xz],
+                     [0.5 * z + coef * xy, 1.0 - coef * (xx + zz), -0.5 * x + coef * yz],
+                     [-0.5 * y + coef * xz, 0.5 * x + coef * yz, 1.0 - coef * (xx + yy)]])
 
 
 def so3_log(rotation):
-    """Rotation vector of a single rotation matrix (closed form, robust near pi)."""
-    rotation = np.real(rotation)
-    cos = np.clip((np.trace(rotation) - 1.0) / 2.0, -1.0, 1.0)
-    axis = np.array([rotation[2, 1] - rotation[1, 2], rotation[0, 2] - rotation[2, 0],
-                     rotation[1, 0] - rotation[0, 1]])
-    sin = 0.5 * np.linalg.norm(axis)
-    theta = np.arctan2(sin, cos)
+    """Rotation vector of a single rotation matrix (closed form, robust near pi; plain
+    floats but for the case near pi)."""
+    import math
+
+    r = np.real(rotation)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r.tolist()
+    cos = min(1.0, max(-1.0, (r00 + r11 + r22 - 1.0) / 2.0))
+    ax, ay, az = r21 - r12, r02 - r20, r10 - r01
+    sin = 0.5 * math.sqrt(ax * ax + ay * ay + az * az)
+    theta = math.atan2(sin, cos)
     if theta < 1e-6:
-        return 0.5 * axis
+        return np.array([0.5 * ax, 0.5 * ay, 0.5 * az])
     if cos > -0.99:
-        return axis * (theta / (2.0 * sin))
-    return rotvec_from_rotation(rotation)
+        scale = theta / (2.0 * sin)
+        return np.array([ax * scale, ay * scale, az * scale])
+    return rotvec_from_rotation(r)

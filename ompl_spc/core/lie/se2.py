@@ -177,6 +177,27 @@ class SE2(LieGroup):
         x, y, theta = np.real(np.reshape(self.params, 3)).tolist()
         return (x, y), (theta,)
 
+    @classmethod
+    def residual(cls, final, goal, orientation=True):
+        """``LieGroup.residual`` in plain floats (a Newton step's 3 x 3: NumPy's per-call
+        overhead would be the cost)."""
+        (f00, _, fx), (f10, _, fy), _ = np.real(final).tolist()
+        (g00, _, gx), (g10, _, gy), _ = goal.tolist()
+        if not orientation:
+            return np.array([fx - gx, fy - gy])
+        return np.array([fx - gx, fy - gy,
+                         math.atan2(g00 * f10 - g10 * f00, g00 * f00 + g10 * f10)])
+
+    @classmethod
+    def residual_jacobian(cls, final, body_columns, residual=None, orientation=True):
+        """``LieGroup.residual_jacobian``: the heading's row is the body's turn (the
+        rotation's log is the angle itself)."""
+        out = np.empty((3 if orientation else 2, body_columns.shape[1]))
+        out[:2] = final[:2, :2] @ body_columns[:2]
+        if orientation:
+            out[2] = body_columns[2]
+        return out
+
     @staticmethod
     def orientation_error(r1, r2) -> float:
         return abs((r2[0] - r1[0] + math.pi) % (2 * math.pi) - math.pi)
