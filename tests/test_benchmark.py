@@ -14,6 +14,7 @@ from conftest import EXAMPLES
 
 from ompl_spc.app import benchmark_log
 from ompl_spc.app.benchmark import RUN_COLUMNS, run_seed
+from ompl_spc.app.benchmark_report import RunRow, RunTable
 from ompl_spc.app.cli import main
 
 PROBLEM = EXAMPLES / "plan_car.json"
@@ -72,6 +73,26 @@ def test_our_verdict_matches_the_stored_path(campaign):
             check = problem.check(parse_trajectory(run["trajectory"]))
             assert check.exact == run["verified_exact"]
         assert run["seed"] == run_seed(5, "plan_car", run["planner"], run["run"])
+
+
+def test_the_table_reads_back_each_line_and_keeps_only_the_best_paths(campaign):
+    """What ``on_run`` is given (``RunRow.of`` a line) is what the table gives back, but for
+    the trajectories of runs that are not their planner's best on the problem."""
+    runs = runs_of(campaign)
+    table = RunTable.read(campaign / "runs.jsonl", ["plan_car"], ["rrt-correct", "rrt",
+                                                                  "rrt+spc"])
+    rows = list(table)
+    assert len(rows) == len(runs) == 6
+    kept = set()
+    for row, run in zip(rows, runs):
+        full = RunRow.of(run)
+        assert row == full or (row.trajectory is None and row.first_exact is None and
+                               row == RunRow.of({**run, "trajectory": None,
+                                                 "first_exact": None}))
+        if row.trajectory is not None:
+            assert row.planner not in kept
+            kept.add(row.planner)
+    assert kept == {r["planner"] for r in runs if r["trajectory"] is not None}
 
 
 def test_summary_and_plots(campaign, capsys):

@@ -191,9 +191,8 @@ SEEDS = range(24)
 def test_a_success_is_verified_and_a_failure_returns_the_input_path():
     """Each result is a success an independent check confirms, or a failure that says why
     and hands back the path it was given (never an unverified one); and most goals made by
-    stretching pieces are reached (9 of 12 when
-    written).  The budget is work (40 solver iterations), so the
-    counts are the same on any machine."""
+    stretching pieces are reached (9 of 12 when written).  The budget is work (40 solver
+    iterations), so the counts are the same on any machine."""
     reached = stretched_goals = 0
     for seed in SEEDS:
         trajectory, goal, scene_json, stretched = random_problem(seed)

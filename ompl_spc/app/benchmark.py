@@ -31,14 +31,17 @@ import tempfile
 import time
 import uuid
 import zlib
-from array import array
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from ..core.errors import InputError
 from . import benchmark_log
+
+if TYPE_CHECKING:
+    from .benchmark_report import RunTable
 
 DEFAULT_PLANNERS = ("rrt-correct", "rrt", "kpiece", "est", "rrt+spc", "kpiece+spc")
 MAX_MEMORY_MB = 4096.0
@@ -57,61 +60,73 @@ PROGRESS = ("time REAL", "best cost REAL")  # OMPL's progress properties of a ru
 
 
 @dataclass(frozen=True)
-class Task:
+class RunKey:
+    """Which run: fixed before it runs, wherever it runs."""
+
     problem_name: str
-    problem: dict  # planning problem JSON: what a cluster worker needs, nothing more
     planner: str
     run: int
     seed: int
+
+
+@dataclass(frozen=True)
+class Task:
+    key: RunKey
+    problem: dict  # planning problem JSON: what a cluster worker needs, nothing more
     time_limit: float
     objective: str | None = None  # "duration" or "length": the setup's optimisation objective
 
 
-@dataclass
-class RunRecord:
-    """One run as we saw it; ``log`` is OMPL's log of it, with our columns added.
+@dataclass(frozen=True)
+class Verdict:
+    """What OMPL and our check said of a run (docs/formats.md, "Results: one vocabulary")."""
 
-    ``solved`` and ``approximate`` are OMPL's (Benchmark's ``solved`` and ``approximate
-    solution``), ``verified_exact`` ours (docs/formats.md, "Results: one vocabulary").
-    """
-
-    problem_name: str
-    planner: str
-    run: int
-    seed: int
     solved: bool  # OMPL: an exact solution, by OMPL's goal test
     approximate: bool  # OMPL: the planner returned an approximate path
-    has_path: bool  # a path was returned (exact or approximate)
     verified_exact: bool  # ours: re-integrated, at the tolerance, collision free
     time: float  # OMPL's "time" of the run, s
-    errors: dict | None  # final position, orientation and base errors (None: no path)
-    spc_calls: int
-    tree_nodes: int
-    trajectory: dict | None
-    log: str
-    costs: dict | None = None  # path_duration and path_length (None: no path)
     time_to_exact: float | None = None  # s to the first verified exact path
+
+
+@dataclass(frozen=True)
+class ReturnedPath:
+    """The path a run returned, as our check measured it."""
+
+    trajectory: dict
+    errors: dict  # final position, orientation and base errors
+    costs: dict  # path_duration and path_length
+
+
+@dataclass(frozen=True)
+class PlannerWork:
+    """What our planners report of their work; OMPL's C++ planners only their tree."""
+
+    spc_calls: int = 0
+    tree_nodes: int | None = None  # None: OMPL counts the tree of a C++ planner
     improvements: list | None = None  # (s, cost) of each better exact path, with an objective
     first_exact: dict | None = None  # an anytime run's first exact path
 
-    @property
-    def final_error(self) -> float:
-        return final_error(self.errors)
 
-    @property
-    def path_duration(self) -> float | None:
-        return None if self.costs is None else self.costs["path_duration"]
+@dataclass(frozen=True)
+class RunRecord:
+    """One run as we saw it; ``log`` is OMPL's log of it, with our columns added."""
 
-    @property
-    def path_length(self) -> float | None:
-        return None if self.costs is None else self.costs["path_length"]
+    key: RunKey
+    verdict: Verdict
+    path: ReturnedPath | None  # None: no path returned
+    work: PlannerWork
+    log: str
 
-
-def final_error(errors: dict | None) -> float:
-    """The largest final error, inf without a path."""
-    if errors is None:
-        return float("inf")
-    return max(e for e in errors.values() if e is not None)
+    def line(self) -> dict:
+        """The run's line of ``runs.jsonl`` (docs/formats.md): every field but the log."""
+        k, v, p, w = self.key, self.verdict, self.path, self.work
+        return {"problem_name": k.problem_name, "planner": k.planner, "run": k.run,
+                "seed": k.seed, "solved": v.solved, "approximate": v.approximate,
+                "has_path": p is not None, "verified_exact": v.verified_exact, "time": v.time,
+                "errors": p and p.errors, "spc_calls": w.spc_calls,
+                "tree_nodes": w.tree_nodes, "trajectory": p and p.trajectory,
+                "costs": p and p.costs, "time_to_exact": v.time_to_exact,
+                "improvements": w.improvements, "first_exact": w.first_exact}
 
 
 def run_seed(base: int, problem_name: str, planner: str, run: int) -> int:
@@ -129,8 +144,8 @@ def iter_tasks(problems, planners, runs, time_limit, seed, objective=None):
     for name, problem in problems:
         for run in range(runs):
             for planner in planners:
-                yield Task(name, problem, planner, run, run_seed(seed, name, planner, run),
-                           time_limit, objective)
+                key = RunKey(name, planner, run, run_seed(seed, name, planner, run))
+                yield Task(key, problem, time_limit, objective)
 
 
 # --- one run ------------------------------------------------------------------------------
@@ -143,20 +158,21 @@ def run_task(task: Task) -> RunRecord:
     from ..bridge.planners import make_planner
     from ..bridge.problem import parse_problem
 
+    key = task.key
     ou.setLogLevel(ou.LogLevel.LOG_NONE)  # quiet, and no "already seeded" complaint
-    ou.RNG.setSeed(task.seed)
+    ou.RNG.setSeed(key.seed)
     problem = parse_problem(task.problem)
     ss = problem.simple_setup()
     si = ss.getSpaceInformation()
     if task.objective is not None:
         ss.setOptimizationObjective(make_objective(si, task.objective))
-    planner = make_planner(task.planner, si)
-    bench = ot.Benchmark(ss, task.problem_name)
+    planner = make_planner(key.planner, si)
+    bench = ot.Benchmark(ss, key.problem_name)
     bench.addPlanner(planner)
     for name, kind, value in _experiment_properties(problem):
         bench.addExperimentParameter(name, kind, value)
-    seen = {}
-    bench.setPostRunEvent(lambda p, _: seen.update(_after_run(p, problem, si)))
+    seen = []
+    bench.setPostRunEvent(lambda p, _: seen.append(_after_run(p, problem, si)))
     request = ot.Request(task.time_limit, MAX_MEMORY_MB, 1)
     request.displayProgress = False
     request.saveConsoleOutput = False
@@ -164,47 +180,47 @@ def run_task(task: Task) -> RunRecord:
     bench.benchmark(request)
     block = bench.getRecordedExperimentData().planners[0]
     run = block.runs[0]
-    tree_nodes = seen["tree_nodes"]
-    if tree_nodes is None:  # a C++ planner: OMPL counted its tree
-        tree_nodes = int(float(run["graph states INTEGER"] or 0))
+    path, exact, work = seen[0]
+    if work.tree_nodes is None:  # a C++ planner: OMPL counted its tree
+        work = replace(work, tree_nodes=int(float(run["graph states INTEGER"] or 0)))
     else:  # Python planners report no planner data to OMPL
-        run["graph states INTEGER"] = str(tree_nodes)
-    errors = seen["errors"]
+        run["graph states INTEGER"] = str(work.tree_nodes)
     time_s = float(run["time REAL"] or task.time_limit)
     # OMPL's C++ control planners record no progress; ours do when they optimise
-    improvements = seen["improvements"] if task.objective is not None else None
+    if task.objective is None:
+        work = replace(work, improvements=None)
+    improvements = work.improvements
     time_to_exact = None
-    if seen["exact"]:  # an anytime run has its first exact path long before its end
+    if exact:  # an anytime run has its first exact path long before its end
         time_to_exact = improvements[0][0] if improvements else time_s
-    values = {"verified_exact": int(seen["exact"]), "spc_calls": seen["spc_calls"],
-              "tree_nodes": tree_nodes, "seed": task.seed, "run_index": task.run,
+    errors = {"position": None, "orientation": None, "base": None} if path is None \
+        else path.errors
+    values = {"verified_exact": int(exact), "spc_calls": work.spc_calls,
+              "tree_nodes": work.tree_nodes, "seed": key.seed, "run_index": key.run,
               "time_to_exact": time_to_exact,
-              **{f"final_{k}_error": v for k, v in (errors or {"position": None,
-                                                             "orientation": None,
-                                                             "base": None}).items()},
-              **(seen["costs"] or {"path_duration": None, "path_length": None})}
+              **{f"final_{k}_error": v for k, v in errors.items()},
+              **({"path_duration": None, "path_length": None} if path is None
+                 else path.costs)}
     for name, kind in RUN_COLUMNS.items():
         value = values[name]
         run[f"{name} {kind}"] = "" if value is None else \
             repr(float(value)) if kind == "REAL" else str(value)
-    block.common["ompl_spc_planner"] = task.planner
+    block.common["ompl_spc_planner"] = key.planner
     block.common["optimization_objective"] = str(task.objective)
-    for key, value in getattr(planner, "settings", dict)().items():
-        block.common[key] = str(value)
+    for name, value in getattr(planner, "settings", dict)().items():
+        block.common[name] = str(value)
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "run.log"
-        bench.saveResultsToFile(str(path))
-        log = path.read_text()
+        log_path = Path(folder) / "run.log"
+        bench.saveResultsToFile(str(log_path))
+        log = log_path.read_text()
     if improvements is not None:
         log = benchmark_log.with_progress(log, PROGRESS, progress_rows(
             improvements, time_s, request.timeBetweenUpdates))
     solved, approximate = (run[f"{name} BOOLEAN"] == "1"
                            for name in ("solved", "approximate solution"))
     del bench  # C++ holds the event callable: release it inside this scope
-    return RunRecord(task.problem_name, task.planner, task.run, task.seed, solved, approximate,
-                     seen["trajectory"] is not None, seen["exact"], time_s, errors,
-                     seen["spc_calls"], tree_nodes, seen["trajectory"], log, seen["costs"],
-                     time_to_exact, improvements, seen["first_exact"])
+    return RunRecord(key, Verdict(solved, approximate, exact, time_s, time_to_exact), path,
+                     work, log)
 
 
 def progress_rows(improvements, run_time, step):
@@ -232,9 +248,16 @@ def _experiment_properties(problem):
             ("point_goal", "BOOLEAN", str(int(not problem.goal.fixes_orientation)))]
 
 
-def _after_run(planner, problem, si) -> dict:
-    """What the run left, read before the next ``clear()``: our check of its path and the
-    tree statistics of our planners."""
+class RunFindings(NamedTuple):
+    """What a run left, read before the next ``clear()``."""
+
+    path: ReturnedPath | None
+    exact: bool  # our check of ``path``
+    work: PlannerWork
+
+
+def _after_run(planner, problem, si) -> RunFindings:
+    """Our check of the run's path and the tree statistics of our planners."""
     from ompl import base as ob
 
     from ..bridge.corrector import PlannerThenSPC
@@ -243,30 +266,28 @@ def _after_run(planner, problem, si) -> dict:
     from ..formats import trajectory_json
     from ..formats.problems import path_costs
 
-    pdef = planner.getProblemDefinition()
-    out = {"trajectory": None, "errors": None, "exact": False, "spc_calls": 0,
-           "tree_nodes": None, "costs": None, "improvements": None, "first_exact": None}
+    work = PlannerWork()
     if isinstance(planner, RRTCorrect):
-        out.update(spc_calls=planner.corrections,  # both trees of RRTCorrectBi
-                   tree_nodes=len(planner.nodes) + len(getattr(planner, "backward_nodes", ())),
-                   improvements=list(planner.improvements))
-        if planner.first_exact is not None:
-            out.update(first_exact=trajectory_json(planner.first_exact))
+        first = planner.first_exact
+        work = PlannerWork(planner.corrections,  # both trees of RRTCorrectBi
+                           len(planner.nodes) + len(getattr(planner, "backward_nodes", ())),
+                           list(planner.improvements),
+                           None if first is None else trajectory_json(first))
     elif isinstance(planner, PlannerThenSPC):
         data = ob.PlannerData(si)
         planner.inner.getPlannerData(data)
-        out.update(spc_calls=planner.spc_calls, tree_nodes=data.numVertices(),
-                   improvements=list(planner.improvements))
-    if pdef.hasSolution():
-        trajectory = path_to_trajectory(problem.system, pdef.getSolutionPath())
-        check = problem.check(trajectory)
-        e = check.errors
-        base = [b for b in e.base if b is not None]
-        out.update(trajectory=trajectory_json(trajectory), exact=check.exact,
-                   errors={"position": e.position, "orientation": e.orientation,
-                           "base": max(base) if base else None},
-                   costs=path_costs(trajectory))
-    return out
+        work = PlannerWork(planner.spc_calls, data.numVertices(), list(planner.improvements))
+    pdef = planner.getProblemDefinition()
+    if not pdef.hasSolution():
+        return RunFindings(None, False, work)
+    trajectory = path_to_trajectory(problem.system, pdef.getSolutionPath())
+    check = problem.check(trajectory)
+    e = check.errors
+    base = [b for b in e.base if b is not None]
+    path = ReturnedPath(trajectory_json(trajectory),
+                        {"position": e.position, "orientation": e.orientation,
+                         "base": max(base) if base else None}, path_costs(trajectory))
+    return RunFindings(path, check.exact, work)
 
 
 # --- where the runs run -------------------------------------------------------------------
@@ -388,10 +409,9 @@ class RunWriter:
         self._runs = None
 
     def add(self, record: RunRecord):
-        fields = asdict(record)
-        log = fields.pop("log")
-        self.held[self.number_of(record)] = (record.problem_name, json.dumps(fields),
-                                             json.dumps(log))
+        self.held[self.number_of(record.key)] = (record.key.problem_name,
+                                                 json.dumps(record.line()),
+                                                 json.dumps(record.log))
         while self.next in self.held:
             self._write(*self.held.pop(self.next))
             self.next += 1
@@ -435,19 +455,20 @@ def run_campaign(problems, planners, runs, time_limit, out_dir, seed=0, jobs=1, 
                  on_run=None, stop=lambda: False, objective=None) -> Campaign:
     """All runs, then OMPL's logs (one per problem) and database in ``out_dir``.
 
-    ``on_run(record)`` is called as each run finishes (progress); ``stop()`` (or Ctrl-C)
-    stops the runs and keeps what finished.  ``objective`` ("duration", "length" or None)
-    is set on every run's setup: our planners then optimise, and their cost against time
-    goes into OMPL's progress table.
+    ``on_run(row)`` is called with each run's ``RunRow`` as it finishes (progress);
+    ``stop()`` (or Ctrl-C) stops the runs and keeps what finished.  ``objective``
+    ("duration", "length" or None) is set on every run's setup: our planners then
+    optimise, and their cost against time goes into OMPL's progress table.
     """
+    from .benchmark_report import RunRow, RunTable  # reading the runs: not in the workers
+
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rank = {name: i for i, (name, _) in enumerate(problems)}
     column = {planner: i for i, planner in enumerate(planners)}
 
-    def number_of(record):
-        return (rank[record.problem_name] * runs + record.run) * len(planners) + \
-            column[record.planner]
+    def number_of(key):
+        return (rank[key.problem_name] * runs + key.run) * len(planners) + column[key.planner]
 
     spool = Path(tempfile.mkdtemp(prefix=".runs-", dir=out))
     interrupted = False
@@ -457,7 +478,7 @@ def run_campaign(problems, planners, runs, time_limit, out_dir, seed=0, jobs=1, 
         def done(record):
             writer.add(record)
             if on_run is not None:
-                on_run(record)
+                on_run(RunRow.of(record.line()))
 
         feed = Feed(iter_tasks(problems, planners, runs, time_limit, seed, objective),
                     writer.limit)
@@ -480,105 +501,3 @@ def run_campaign(problems, planners, runs, time_limit, out_dir, seed=0, jobs=1, 
         shutil.rmtree(spool, ignore_errors=True)
     table = RunTable.read(writer.runs_path, [name for name, _ in problems], planners)
     return Campaign(table, campaign_size(problems, planners, runs), interrupted, logs, database)
-
-
-@dataclass(frozen=True, slots=True)
-class RunRow:
-    """One run of a ``RunTable``: a ``RunRecord`` without its log, and without its
-    trajectory unless it is its planner's best on its problem."""
-
-    problem_name: str
-    planner: str
-    run: int
-    seed: int
-    solved: bool
-    approximate: bool
-    has_path: bool
-    verified_exact: bool
-    time: float
-    errors: dict | None
-    spc_calls: int
-    tree_nodes: int
-    trajectory: dict | None
-    path_duration: float | None = None
-    path_length: float | None = None
-    time_to_exact: float | None = None
-    first_exact: dict | None = None  # kept, like ``trajectory``, for the best run only
-
-    @property
-    def final_error(self) -> float:
-        return final_error(self.errors)
-
-
-FLAGS = ("solved", "approximate", "has_path", "verified_exact")
-ERRORS = ("position", "orientation", "base")
-MEASURES = ("path_duration", "path_length", "time_to_exact")
-
-
-def rank(verified_exact, path_duration, errors) -> tuple:
-    """How good a run's path is (smaller is better): verified exact ones first, the
-    shortest among them, then the smallest final error."""
-    if verified_exact:
-        return (0, path_duration or 0.0)
-    return (1, final_error(errors))
-
-
-class RunTable:
-    """The runs of ``runs.jsonl`` in columns (under 150 bytes a run), iterated as
-    ``RunRow``s; of the trajectories only each planner's best on each problem (``rank``,
-    the first on ties) is kept, with its first exact path when it has one."""
-
-    def __init__(self, problem_names, planners):
-        self.problem_names, self.planners = list(problem_names), list(planners)
-        self._rank = {name: i for i, name in enumerate(self.problem_names)}
-        self._column = {name: i for i, name in enumerate(self.planners)}
-        self._columns = {name: array("q") for name in ("problem", "planner", "run", "seed",
-                                                       "spc_calls", "tree_nodes", "flags")}
-        self._columns.update({name: array("d") for name in ("time", *ERRORS, *MEASURES)})
-        self._best: dict[tuple[int, int], tuple[int, tuple, dict, dict | None]] = {}
-
-    @classmethod
-    def read(cls, path, problem_names, planners) -> RunTable:
-        table = cls(problem_names, planners)
-        with open(path) as lines:
-            for line in lines:
-                table.add(json.loads(line))
-        return table
-
-    def add(self, run: dict):
-        """One line of ``runs.jsonl``."""
-        problem, planner = self._rank[run["problem_name"]], self._column[run["planner"]]
-        key = (problem, planner)
-        score = rank(run["verified_exact"], (run.get("costs") or {}).get("path_duration"),
-                     run["errors"])
-        if run["trajectory"] is not None and (key not in self._best
-                                              or score < self._best[key][1]):
-            self._best[key] = (len(self), score, run["trajectory"], run.get("first_exact"))
-        errors = run["errors"] or {}
-        measures = {**(run.get("costs") or {}), "time_to_exact": run.get("time_to_exact")}
-        values = {"problem": problem, "planner": planner,
-                  "flags": sum(int(bool(run[k])) << i for i, k in enumerate(FLAGS)),
-                  **{k: run[k] for k in ("run", "seed", "spc_calls", "tree_nodes", "time")},
-                  **{k: math.nan if errors.get(k) is None else errors[k] for k in ERRORS},
-                  **{k: math.nan if measures.get(k) is None else measures[k]
-                     for k in MEASURES}}
-        for name, column in self._columns.items():
-            column.append(values[name])
-
-    def __len__(self):
-        return len(self._columns["time"])
-
-    def __iter__(self):
-        best = {index: (trajectory, first) for index, _, trajectory, first
-                in self._best.values()}
-        c = self._columns
-        for i in range(len(self)):
-            flags = c["flags"][i]
-            errors = None if not flags >> FLAGS.index("has_path") & 1 else {
-                k: None if math.isnan(c[k][i]) else c[k][i] for k in ERRORS}
-            trajectory, first = best.get(i, (None, None))
-            yield RunRow(self.problem_names[c["problem"][i]], self.planners[c["planner"][i]],
-                         c["run"][i], c["seed"][i], *(bool(flags >> k & 1) for k in range(4)),
-                         c["time"][i], errors, c["spc_calls"][i], c["tree_nodes"][i],
-                         trajectory, *(None if math.isnan(c[k][i]) else c[k][i]
-                                       for k in MEASURES), first)

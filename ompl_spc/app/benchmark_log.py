@@ -186,7 +186,8 @@ def _merge(texts, write):
                                  *block.progress, f"{len(block.runs)} runs"]) + "\n")
                 runs_file.seek(0)
                 for line in runs_file:
-                    write(json.loads(line)[1] + "\n")
+                    _, series = json.loads(line)
+                    write(series + "\n")
             write(".\n")
 
 

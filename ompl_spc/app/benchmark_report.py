@@ -1,4 +1,5 @@
-"""What a benchmark campaign found: a summary table per planner, plots and a markdown page.
+"""What a benchmark campaign found: its runs read back from ``runs.jsonl`` (``RunTable``), a
+summary table per planner, plots and a markdown page.
 
 Per planner: the runs OMPL counts as solved, the verified-exact rate (our re-integration
 and collision check at the problem's tolerance), the median time to a verified exact
@@ -11,16 +12,148 @@ objective the plots add the median best cost against time, from the database's
 
 from __future__ import annotations
 
+import json
+import math
+from array import array
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from . import figures
-from .benchmark import rank
 from .files import write_text_atomically
 
 
+# --- reading the runs ---------------------------------------------------------------------
+def final_error(errors: dict | None) -> float:
+    """The largest final error, inf without a path."""
+    if errors is None:
+        return float("inf")
+    return max(e for e in errors.values() if e is not None)
+
+
+@dataclass(frozen=True, slots=True)
+class RunRow:
+    """One run as the reports read it: its line of ``runs.jsonl`` flat (costs as
+    ``path_duration`` and ``path_length``), in a ``RunTable`` without its trajectory unless
+    it is its planner's best on its problem."""
+
+    problem_name: str
+    planner: str
+    run: int
+    seed: int
+    solved: bool
+    approximate: bool
+    has_path: bool
+    verified_exact: bool
+    time: float
+    errors: dict | None
+    spc_calls: int
+    tree_nodes: int
+    trajectory: dict | None
+    path_duration: float | None = None
+    path_length: float | None = None
+    time_to_exact: float | None = None
+    first_exact: dict | None = None  # kept, like ``trajectory``, for the best run only
+
+    @property
+    def final_error(self) -> float:
+        return final_error(self.errors)
+
+    @classmethod
+    def of(cls, run: dict) -> RunRow:
+        """The row of one line of ``runs.jsonl``, with its paths."""
+        costs = run["costs"] or {}
+        return cls(*(run[k] for k in ("problem_name", "planner", "run", "seed", *FLAGS, "time",
+                                      "errors", "spc_calls", "tree_nodes", "trajectory")),
+                   costs.get("path_duration"), costs.get("path_length"),
+                   run["time_to_exact"], run["first_exact"])
+
+
+FLAGS = ("solved", "approximate", "has_path", "verified_exact")
+ERRORS = ("position", "orientation", "base")
+MEASURES = ("path_duration", "path_length", "time_to_exact")
+
+
+def rank(verified_exact, path_duration, errors) -> tuple:
+    """How good a run's path is (smaller is better): verified exact ones first, the
+    shortest among them, then the smallest final error."""
+    if verified_exact:
+        return (0, path_duration or 0.0)
+    return (1, final_error(errors))
+
+
+class Best(NamedTuple):
+    """A planner's best run on a problem so far."""
+
+    index: int  # in the table
+    score: tuple  # ``rank``
+    trajectory: dict
+    first_exact: dict | None
+
+
+class RunTable:
+    """The runs of ``runs.jsonl`` in columns (under 150 bytes a run), iterated as
+    ``RunRow``s; of the trajectories only each planner's best on each problem (``rank``,
+    the first on ties) is kept, with its first exact path when it has one."""
+
+    def __init__(self, problem_names, planners):
+        self.problem_names, self.planners = list(problem_names), list(planners)
+        self._rank = {name: i for i, name in enumerate(self.problem_names)}
+        self._column = {name: i for i, name in enumerate(self.planners)}
+        self._columns = {name: array("q") for name in ("problem", "planner", "run", "seed",
+                                                       "spc_calls", "tree_nodes", "flags")}
+        self._columns.update({name: array("d") for name in ("time", *ERRORS, *MEASURES)})
+        self._best: dict[tuple[int, int], Best] = {}
+
+    @classmethod
+    def read(cls, path, problem_names, planners) -> RunTable:
+        table = cls(problem_names, planners)
+        with open(path) as lines:
+            for line in lines:
+                table.add(json.loads(line))
+        return table
+
+    def add(self, run: dict):
+        """One line of ``runs.jsonl``."""
+        problem, planner = self._rank[run["problem_name"]], self._column[run["planner"]]
+        key = (problem, planner)
+        score = rank(run["verified_exact"], (run.get("costs") or {}).get("path_duration"),
+                     run["errors"])
+        if run["trajectory"] is not None and (key not in self._best
+                                              or score < self._best[key].score):
+            self._best[key] = Best(len(self), score, run["trajectory"], run.get("first_exact"))
+        errors = run["errors"] or {}
+        measures = {**(run.get("costs") or {}), "time_to_exact": run.get("time_to_exact")}
+        values = {"problem": problem, "planner": planner,
+                  "flags": sum(int(bool(run[k])) << i for i, k in enumerate(FLAGS)),
+                  **{k: run[k] for k in ("run", "seed", "spc_calls", "tree_nodes", "time")},
+                  **{k: math.nan if errors.get(k) is None else errors[k] for k in ERRORS},
+                  **{k: math.nan if measures.get(k) is None else measures[k]
+                     for k in MEASURES}}
+        for name, column in self._columns.items():
+            column.append(values[name])
+
+    def __len__(self):
+        return len(self._columns["time"])
+
+    def __iter__(self):
+        best = {b.index: (b.trajectory, b.first_exact) for b in self._best.values()}
+        c = self._columns
+        for i in range(len(self)):
+            flags = c["flags"][i]
+            errors = None if not flags >> FLAGS.index("has_path") & 1 else {
+                k: None if math.isnan(c[k][i]) else c[k][i] for k in ERRORS}
+            trajectory, first = best.get(i, (None, None))
+            yield RunRow(self.problem_names[c["problem"][i]], self.planners[c["planner"][i]],
+                         c["run"][i], c["seed"][i], *(bool(flags >> k & 1) for k in range(4)),
+                         c["time"][i], errors, c["spc_calls"][i], c["tree_nodes"][i],
+                         trajectory, *(None if math.isnan(c[k][i]) else c[k][i]
+                                       for k in MEASURES), first)
+
+
+# --- the summary --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class PlannerSummary:
     planner: str

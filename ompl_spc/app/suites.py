@@ -1,5 +1,6 @@
 """Built-in benchmark suites: a few seeded problem files each, shipped in
-``examples/suites/NAME/`` (``python examples/make_examples.py`` writes them)."""
+``examples/suites/NAME/`` (``python examples/make_examples.py`` writes them; ``ompl-spc
+examples`` describes each from its files)."""
 
 from __future__ import annotations
 
@@ -10,18 +11,6 @@ from ..core.errors import InputError
 from . import shipped
 
 SUITES = shipped.folder("examples") / "suites"
-DESCRIPTIONS = {
-    "fig10": "car among 10 boxes in 20 x 20 m, goal near a corner (paper Fig. 10)",
-    "dense-car": "car among 25 boxes in 20 x 20 m",
-    "narrow-passage": "car across a wall with one 1 m gap",
-    "passages": "car through one wall with a 1 m gap, or two walls with 1.2 m gaps, among "
-                "6 boxes, start and goal on the far sides",
-    "segway": "segway among 10 boxes in 20 x 20 m",
-    "needle": "needle among 8 spheres in an 8 m cube, full-pose goal towards a corner",
-    "needle-point": "the needle scenes with point goals (position only)",
-    "meshes": "mesh worlds (examples/meshes/): a car out of a bug trap and into a parking "
-              "garage, the needle through holes in two tissue slabs",
-}
 
 
 def names() -> list[str]:
