@@ -80,6 +80,8 @@ class MagnusPieces(Pieces):
     def warm_up(system):
         if system.group.name in kernels.COMPILED:
             kernels.compiled_magnus()
+        if system.group.name == "SE3":
+            kernels.compiled_chain()
 
     @cached_property
     def node_twists(self):
