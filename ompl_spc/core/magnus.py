@@ -152,10 +152,11 @@ class MagnusChain:
         ends = np.append(indices[1:], trajectory.n_pieces)
         self.gaps = np.ascontiguousarray(np.concatenate([at[indices[:1]],
                                                          inverse[indices + 1] @ at[ends]]))
-        taken = trajectory.prepared.take(indices)
-        self.twists = np.ascontiguousarray(taken.node_twists)
-        self.steps = np.ascontiguousarray(taken.step_lengths, dtype=float)
-        self.substeps = np.ascontiguousarray(taken.substeps, dtype=np.int64)
+        prepared = trajectory.prepared
+        self.substeps = np.ascontiguousarray(prepared.substeps[indices], dtype=np.int64)
+        steps = int(self.substeps.max(initial=1))
+        self.twists = np.ascontiguousarray(prepared.node_twists[indices, :steps])
+        self.steps = np.ascontiguousarray(prepared.step_lengths[indices], dtype=float)
         self.kernel = kernels.compiled_chain()
 
     def final(self, c):
