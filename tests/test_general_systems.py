@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 sys.path.insert(0, str(ROOT / "benchmarks"))
 import general_systems as gs  # noqa: E402
 
+from ompl_spc.core.errors import InputError  # noqa: E402
 from ompl_spc.core.trajectory import Trajectory  # noqa: E402
 from ompl_spc.correction import correct  # noqa: E402
 from ompl_spc.formats import trajectory_json  # noqa: E402
@@ -83,9 +84,9 @@ SOLVED = ["kinematic_car", "unicycle", "unicycle_forward", "trailer"]
 
 @pytest.mark.parametrize("label", SOLVED + [pytest.param("quadrotor", marks=pytest.mark.slow)])
 def test_free_correction_is_verified_by_reintegration(label):
-    """Every success is verified; most problems are reached (the trailer's one-piece
-    windows reach 25 of 30 in benchmarks/general_systems.py, so it gets more seeds)."""
-    seeds, floor = (10, 6) if label == "trailer" else (3, 2)
+    """Every success is verified; most problems are reached (the trailer, whose hard
+    problems take the retry with windows of two pieces, gets more seeds)."""
+    seeds, floor = (10, 9) if label == "trailer" else (3, 2)
     reached = 0
     for seed in range(seeds):
         rng = np.random.default_rng([seed, 2207])
@@ -131,6 +132,34 @@ def test_deformation_keeps_each_pieces_end_base(label):
     np.testing.assert_array_equal(np.nonzero(changed)[0], indices)
     error = trajectory.final_fibre.inverse().compose(fresh.final_fibre).log()
     assert np.linalg.norm(np.real(np.asarray(error))) > 1e-4  # and the end really moves
+
+
+def test_reversing_trailer_piece_near_its_speed_limit_still_deforms():
+    """A driftless robot's speed and duration trade freely: the deformation of a piece
+    reversing just above the speed limit changes what has room (its steering, its
+    duration), so its bounds stay wide, and the deformed path keeps every limit."""
+    system = gs.system("trailer")
+    trajectory = Trajectory.create(system, system.group.identity(), [0.2],
+                                   np.array([[0.3, 0.2], [-0.095, 0.3], [0.3, -0.2]]),
+                                   np.full(3, 0.5))
+    low, high = trajectory.stretch_bounds()
+    assert low[1] < 0.6 and high[1] > 1.5  # the speed has 0.005 m/s of room
+    for factor in (1.0 - 0.9 * (1.0 - low[1]), 1.0 + 0.9 * (high[1] - 1.0)):
+        moved = trajectory.stretched(np.array([1]), np.array([factor]))
+        fresh = Trajectory.create(system, trajectory.start_fibre, trajectory.start_base,
+                                  moved.controls, moved.durations)
+        np.testing.assert_allclose(fresh.base_knots, trajectory.base_knots, atol=1e-6)
+        assert gs.verified(trajectory, fresh, _goal(fresh)) == ""
+
+
+def test_with_window_changes_pieces_together():
+    system = gs.system("trailer")
+    wide = system.with_window(2)
+    assert (system.window, wide.window) == (1, 2)
+    trajectory = gs.random_trajectory(wide, np.random.default_rng(1), pieces=6)
+    np.testing.assert_array_equal(trajectory.window_starts(), [0, 2, 4])
+    with pytest.raises(InputError, match="window"):
+        gs.system("quadrotor").with_window(1)  # its own window is 2
 
 
 def _goal(trajectory):

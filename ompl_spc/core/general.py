@@ -44,6 +44,7 @@ CONVERGED = 1e-7  # an error below this is below RESTORED after one more Newton 
 BOUND_SHARE = 0.98  # share of the way to a control limit the linear deformation may go
 MAX_MOVE = 4.0  # largest deformation parameter (c - 1: scaled units along the direction)
 BOUND_HALVINGS = 6  # halvings of a bound whose restored deformation is not admissible
+ROOM_FLOOR = 0.05  # least unit of a control near its limit (share of half its range)
 
 
 def _rkmk4(system, z, u, h):
@@ -229,14 +230,20 @@ class GeneralPieces(Pieces):
     @cached_property
     def scale(self):
         """Per window and parameter (each piece's controls, then its duration): the unit of
-        scaled coordinates."""
+        scaled coordinates.  Controls: half their range, or for a twist that does not
+        follow the base (driftless robots: a speed and a duration trade freely) the room
+        to the nearer limit, so that the direction moves what can move (a reversing speed
+        just above its limit would stop a deformation at once)."""
         low, high = self.system.limits.control_bounds()
         half = 0.5 * (high - low)
         half = np.where(np.isfinite(half) & (half > 0), half, 1.0)
         controls, durations, _, _ = self.window_parts
+        unit = np.broadcast_to(half, controls.shape)
+        if not self.system.twist_follows_base:
+            room = np.minimum(controls - low, high - controls)
+            unit = np.clip(np.nan_to_num(room, nan=np.inf), ROOM_FLOOR * half, half)
         d = np.where(durations > 1e-9, durations, 1e-3)
-        return np.concatenate([np.broadcast_to(half, controls.shape), d[..., None]],
-                              axis=2).reshape(self.count, -1)
+        return np.concatenate([unit, d[..., None]], axis=2).reshape(self.count, -1)
 
     @cached_property
     def parameters(self):

@@ -141,6 +141,7 @@ class SymmetricSystem:
                              f"{self.group.name}")
         self._twist = twist
         self._rate = rate
+        self._window = None  # pieces changed together, when wider than needed (with_window)
         self.frames = frames
         self._scaled = model is None  # the default model: a scale of the whole twist
         self.model = _model({"twist_scale": 1.0} if model is None else model, "model")
@@ -178,7 +179,16 @@ class SymmetricSystem:
         the paper's form, where the stretch keeps the base)."""
         if not self.general:
             return 1
-        return max(1, -(-(self.m + 1) // (self.k + 1)))
+        return self._window or max(1, -(-(self.m + 1) // (self.k + 1)))
+
+    def with_window(self, window: int) -> SymmetricSystem:
+        """This system changing ``window`` pieces together (at least its own window): a
+        base kept only at every second knot, say, frees moves one-piece windows lack (the
+        trailer's heading when its hitch is straight at the knots)."""
+        checks.integer(window, "window", low=self.window)
+        out = copy.copy(self)
+        out._window = window
+        return out
 
     @property
     def parts(self) -> int:

@@ -9,6 +9,7 @@ independently (``verify``) and only a verified output is a success.
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -96,6 +97,9 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
     outcome = correct_free(Plan.of(trajectory), residual, tolerance, solver, rng, budget,
                            trajectory)
     stage, verification = "free", check(outcome.plan)
+    if not verification.ok and _widens(trajectory.system) and not budget.exhausted():
+        outcome = _wider_windows(trajectory, residual, tolerance, solver, rng, budget)
+        verification = check(outcome.plan)
     if scene is not None and not verification.ok:
         stage = "obstacles"
         reference = Reference(trajectory, trajectory if original is None else original,
@@ -115,6 +119,22 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
     admissible = [(v.errors.worst, p) for p, v in checked if not v.problem]
     closest = min(admissible, key=lambda pair: pair[0])[1] if admissible else None
     return finish(stage, outcome, verification, closest)
+
+
+def _widens(system) -> bool:
+    """Whether a failed free correction is tried again with windows one piece wider: for
+    a base kept at every knot of its own windows (general form with a base)."""
+    return system.general and system.m > 0
+
+
+def _wider_windows(trajectory, residual, tolerance, solver, rng, budget) -> StageOutcome:
+    """Algorithm 1 again from the input with windows of one piece more: the base is kept
+    only at every window's end, so a window can move what one-piece windows cannot."""
+    system = trajectory.system
+    wide = replace(trajectory, system=system.with_window(system.window + 1))
+    outcome = correct_free(Plan.of(wide), residual, tolerance, solver, rng, budget, wide)
+    plan = outcome.plan
+    return outcome.with_plan(replace(plan, trajectory=replace(plan.trajectory, system=system)))
 
 
 def _sources(plan: Plan) -> np.ndarray:
