@@ -103,11 +103,13 @@ def test_summary_and_plots(campaign, capsys):
 
 
 def test_jobs_do_not_change_the_runs(tmp_path):
+    """The work decides (400 tree iterations at most; all three are exact within them), the
+    time is a safety net: the same runs on a loaded or slow machine."""
     outs = []
     for jobs in ("1", "2"):
         out = tmp_path / f"jobs{jobs}"
-        assert main(["benchmark", "fig10", "--planners", "rrt-correct", "--runs", "1",
-                     "--time", "20", "--out", str(out), "--jobs", jobs]) == 0
+        assert main(["benchmark", "fig10", "--planners", "rrt-correct:max_iterations=400",
+                     "--runs", "1", "--time", "300", "--out", str(out), "--jobs", jobs]) == 0
         outs.append(runs_of(out))
     key = [(r["problem_name"], r["verified_exact"], r["trajectory"]) for r in outs[0]]
     assert key == [(r["problem_name"], r["verified_exact"], r["trajectory"]) for r in outs[1]]
