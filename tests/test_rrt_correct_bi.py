@@ -62,16 +62,21 @@ def test_two_trees_join_exactly_through_a_gap(solved):
     assert crossing[0, 0] < 0 < crossing[-1, 0]  # through the wall's gap
 
 
-def test_with_an_objective_the_joined_path_is_simplified(solved):
-    """Same seed, same work: the same join, then simplified; the cheaper path returned."""
-    problem, _, first_path, _ = solved
+def test_with_an_objective_both_trees_grow_on_and_the_cheapest_is_returned(solved):
+    """Same seed: the same first join (the anytime search draws from a stream of its own);
+    then both trees grow on for the rest of the work and the cheapest path is returned."""
+    problem, first_planner, first_path, _ = solved
     ss = problem.simple_setup()
     si = ss.getSpaceInformation()
     ss.setOptimizationObjective(ompl_spc.make_objective(si, "duration"))
-    planner = ompl_spc.RRTCorrectBi(si, seed=3, max_iterations=400)
+    planner = ompl_spc.RRTCorrectBi(si, seed=3, max_iterations=first_planner.iterations + 40)
     ss.setPlanner(planner)
-    ss.solve(300.0)
+    ss.solve(600.0)
     best = path_to_trajectory(problem.system, ss.getSolutionPath())
+    assert planner.iterations == first_planner.iterations + 40  # grew on after the join
+    stats = planner.statistics()
+    assert stats["nodes"] + stats["backward_nodes"] > first_planner.statistics()["nodes"] + \
+        first_planner.statistics()["backward_nodes"]
     assert np.array_equal(planner.first_exact.durations, first_path.durations)
     assert problem.check(best).exact and best.duration < first_path.duration
     costs = [cost for _, cost in planner.improvements]

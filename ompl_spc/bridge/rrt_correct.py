@@ -40,15 +40,18 @@ from .objectives import problem_objective
 from .sampling import Sampler
 from .space_information import checked_system_of
 from .spaces import path_to_trajectory, state_to_fibre_base, trajectory_to_path
+from .tree import Tree, pose_distance
 
-ORIENTATION_WEIGHT = 0.5  # metres per unit of chordal orientation distance
 EXTENSION_TRIES = 8  # library paths tried, nearest first, until one does not collide
-HEADING_WEIGHT = 1.0  # metres added to a node's distance to a sample behind it
-FAILURE_PENALTY = 0.5  # metres added to a node's distances per failed extension from it
 TRUNCATION_BACKOFF = 0.3  # s kept clear before the collision of a truncated extension
 MIN_TRUNCATED = 0.3  # s, shortest truncated extension worth a node
 SAMPLES_PER_PIECE = 8  # poses per library piece checked first, all candidates at once
 MAX_LIBRARY_STARTS = 125  # initial base values of the Extend library, at most
+PLANAR_LIBRARY_PATHS = 24  # library paths per initial base value, group of dim <= 3
+SPATIAL_LIBRARY_PATHS = 64  # the same for a spatial group (SE(3): the needle)
+# the planners' random streams (``RRTCorrect._generator``): one per use, so that changing
+# one use leaves the others' numbers as they were
+LIBRARY_STREAM, TREE_STREAM, ANYTIME_STREAM, REACH_STREAM, BACKWARD_STREAM = range(5)
 GENERAL_PATHS = 4  # the general form's library: this many times ``library_paths`` paths
 # (from one start, where section 5's has a grid of them)
 
@@ -122,6 +125,12 @@ def path_transforms(system, start_base, controls, durations):
     return ends
 
 
+def library_paths_of(system) -> int:
+    """Library paths per initial base value: ``PLANAR_LIBRARY_PATHS`` for a group of
+    dimension 3 or less, ``SPATIAL_LIBRARY_PATHS`` above (more directions to cover)."""
+    return PLANAR_LIBRARY_PATHS if system.group.dim <= 3 else SPATIAL_LIBRARY_PATHS
+
+
 def path_samples(system, starts, controls, durations, per_piece=SAMPLES_PER_PIECE):
     """Poses from the identity (a batch of G * M * S, S = K * ``per_piece``) and bases (G,
     M, S, m) at ``per_piece`` evenly spaced times of every piece (its end included) of
@@ -141,19 +150,6 @@ def path_samples(system, starts, controls, durations, per_piece=SAMPLES_PER_PIEC
     poses = path_transforms(system, np.broadcast_to(starts[:, None], (g, paths * count, m)),
                             np.repeat(controls, count, axis=1), run.reshape(g, -1, pieces))
     return poses, base
-
-
-def nearest_node(positions, orientations, headings, failures, towards: Goal) -> int:
-    """Index of the node nearest a sample (``RRTCorrect._nearest``), from the nodes'
-    positions, orientation features, directions of travel and failed extensions."""
-    if towards.fixes_orientation:
-        distance = pose_distance(positions, orientations, towards)
-    else:
-        offset = towards.position - positions
-        length = np.linalg.norm(offset, axis=1)
-        ahead = np.einsum("ij,ij->i", headings, offset) / np.maximum(length, 1e-9)
-        distance = length + HEADING_WEIGHT * 0.5 * (1.0 - ahead)
-    return int(np.argmin(distance + FAILURE_PENALTY * failures))
 
 
 def _check_options(given):
@@ -176,17 +172,6 @@ def _check_options(given):
     checks.fraction(given["sampler_share"], "RRTCorrect.sampler_share")
 
 
-def pose_distance(positions, orientations, goal: Goal):
-    """Distance of poses to a goal: position error plus ``ORIENTATION_WEIGHT`` times the
-    chordal orientation error when the goal fixes the orientation (the group's
-    ``features``: their Euclidean distance is the chordal distance of the poses)."""
-    position, orientation = goal.fibre.features()
-    out = np.linalg.norm(positions - position, axis=-1)
-    if goal.fixes_orientation:
-        out = out + ORIENTATION_WEIGHT * np.linalg.norm(orientations - orientation, axis=-1)
-    return out
-
-
 class RRTCorrect(ob.Planner):
     """RRT with path correction inside the tree (RRT-Correct).
 
@@ -199,25 +184,25 @@ class RRTCorrect(ob.Planner):
 
     Options (keyword arguments and attributes): ``goal_bias`` (0.2); ``goal_candidates``
     (5); ``position_samples`` (True); ``library_grid`` (5) initial base values per base axis
-    of the Extend library; ``library_paths`` (None: 24 planar, 64 for the needle) paths per
-    initial base value; ``library_pieces`` (2) and ``piece_duration`` (1.0 s) their shape;
-    ``alpha`` (0.5) pull-back of intermediate goals in SPC with obstacles; ``progress``
-    (0.3) the progress a correction must make to be repeated; ``goal_tolerance`` (None:
-    the goal's threshold) in metres, radians and base units; ``correction_iterations``
-    (150) Newton iterations one ExtendCorrect may spend, which keeps runs repeatable for an
-    ``ompl.util.RNG`` seed on any machine; ``correction_time`` (10 s) its wall-clock
-    safety net, far above that work; ``max_iterations`` (None: until the termination
-    condition) tree iterations of one ``solve``, a bound on the whole planner's work that
-    does not depend on the machine's speed; ``seed`` (None: drawn from ``ompl.util.RNG``)
-    the planner's own random numbers, for a caller that cannot seed OMPL's (which takes
-    one seed per process); ``sampler`` ("uniform", the default, "gaussian" or "bridge":
-    ``sampling.Sampler``) draws ``sampler_share`` (0.5) of the samples near obstacles, where
-    narrow passages are; ``max_duration`` (None: no bound) s, a bound on the duration
-    of every node's path from the root (a replan that must not last much longer than what
-    was left of a plan): an extension beyond it fails.  ``solve`` returns at the first
-    exact path, unless the problem definition has an optimisation objective: then it
-    searches on (``Anytime``) until the termination condition or ``max_iterations``, and
-    returns the cheapest exact path.
+    of the Extend library; ``library_paths`` (None: ``library_paths_of``, 24 planar, 64
+    spatial) paths per initial base value; ``library_pieces`` (2) and ``piece_duration``
+    (1.0 s) their shape; ``alpha`` (0.5) pull-back of intermediate goals in SPC with
+    obstacles; ``progress`` (0.3) the progress a correction must make to be repeated;
+    ``goal_tolerance`` (None: the goal's threshold) in metres, radians and base units;
+    ``correction_iterations`` (150) Newton iterations one ExtendCorrect may spend, which
+    keeps runs repeatable for an ``ompl.util.RNG`` seed on any machine; ``correction_time``
+    (10 s) its wall-clock safety net, far above that work; ``max_iterations`` (None: until
+    the termination condition) tree iterations of one ``solve``, a bound on the whole
+    planner's work that does not depend on the machine's speed; ``seed`` (None: drawn from
+    ``ompl.util.RNG``) the planner's own random numbers, for a caller that cannot seed
+    OMPL's (which takes one seed per process); ``sampler`` ("uniform", the default,
+    "gaussian" or "bridge": ``sampling.Sampler``) draws ``sampler_share`` (0.5) of the
+    samples near obstacles, where narrow passages are; ``max_duration`` (None: no bound) s,
+    a bound on the duration of every node's path from the root (a replan that must not last
+    much longer than what was left of a plan): an extension beyond it fails.  ``solve``
+    returns at the first exact path, unless the problem definition has an optimisation
+    objective: then it searches on (``Anytime``) until the termination condition or
+    ``max_iterations``, and returns the cheapest exact path.
 
     Statistics, kept after ``solve`` until ``clear``: ``nodes`` (each node's path from the
     root), ``parents``, ``iterations``, ``corrections`` (ExtendCorrect calls),
@@ -247,7 +232,7 @@ class RRTCorrect(ob.Planner):
         self.position_samples = position_samples
         self.library_grid = library_grid
         self.library_paths = (library_paths if library_paths is not None
-                              else 24 if self.system.group.dim <= 3 else 64)
+                              else library_paths_of(self.system))
         self.library_pieces = library_pieces
         self.piece_duration = piece_duration
         self.alpha = alpha
@@ -276,26 +261,34 @@ class RRTCorrect(ob.Planner):
         """The options by name (the wheel's ``params()`` is not usable from Python)."""
         return {name: getattr(self, name) for name in self.OPTIONS}
 
+    def statistics(self) -> dict:
+        """The run's counters by name (what ``benchmark`` records; kept until ``clear``)."""
+        return {"nodes": len(self.nodes), "iterations": self.iterations,
+                "corrections": self.corrections, "exact_connections": self.exact_connections,
+                "goal_attempts": self.goal_attempts,
+                "truncated_extensions": self.truncated_extensions,
+                "extend_s": self.stage_times["extend"], "correct_s": self.stage_times["correct"],
+                "improvements": len(self.improvements)}
+
     # --- OMPL interface ------------------------------------------------------------------
     def clear(self):
         super().clear()
-        self.nodes = []  # Trajectory from the root, per node
-        self.parents = []  # index of the node each node was extended from (-1: root)
+        self.tree = Tree()  # the nodes: each one's path from the root, parent, features
         self.iterations = 0
         self.corrections = 0
         self.exact_connections = 0
         self.goal_attempts = 0
         self.truncated_extensions = 0
         self.stage_times = {"extend": 0.0, "correct": 0.0}
-        self._positions = self._orientations = self._headings = self._failures = None
         self.improvements = []  # (seconds into solve, best cost) of each one (anytime)
         self.first_exact = None  # the first exact path of the anytime search
+        self._reach_generator = self._generator(REACH_STREAM)  # reach_base's guesses
 
     def setup(self):
         """Builds the Extend library once."""
         super().setup()
-        if getattr(self, "library", None) is None:
-            rng = self._generator(0)
+        if self.library is None:
+            rng = self._generator(LIBRARY_STREAM)
             if self.system.general:
                 self.library = GeneralLibrary.build(self.system, rng, GENERAL_PATHS
                                                     * self.library_paths,
@@ -315,8 +308,8 @@ class RRTCorrect(ob.Planner):
         start_fibre, start_base = state_to_fibre_base(system, start_state)
         target = _goal_of(system, goal, self.getSpaceInformation())
         tolerance = self.goal_tolerance if self.goal_tolerance is not None else goal.getThreshold()
-        rng = self._generator(1)
-        if getattr(self, "library", None) is None:
+        rng = self._generator(TREE_STREAM)
+        if self.library is None:
             self.setup()
         if not self.nodes:
             root = Trajectory.create(system, start_fibre, start_base, np.zeros((0, system.k)),
@@ -337,7 +330,7 @@ class RRTCorrect(ob.Planner):
                 node = self._nearest(towards)
             path = self._extend_correct(node, towards, end_goal, tolerance, rng, ptc)
             if path is None:
-                self._failures[node] += 1
+                self.tree.failures[node] += 1
             if path is None or ptc():  # an extension cut short by ptc is not repeatable
                 continue
             self._add(path, node)
@@ -371,26 +364,18 @@ class RRTCorrect(ob.Planner):
         return np.random.default_rng([self.seed, stream])
 
     # --- the algorithm --------------------------------------------------------------------
-    def _add(self, trajectory, parent):
-        self.nodes.append(trajectory)
-        self.parents.append(parent)
-        position, orientation = trajectory.final_fibre.features()
-        values = (np.ravel(position), np.ravel(orientation),
-                  _direction_of_travel(self.system, trajectory.final_fibre,
-                                       trajectory.final_base, _last_control(trajectory)), 0.0)
-        n = len(self.nodes)
-        if self._positions is None or n > len(self._positions):  # grow by doubling
-            size = max(64, 2 * n)
-            grown = [np.zeros((size,) + np.shape(v)) for v in values]
-            if self._positions is not None:
-                for new, old in zip(grown, self._arrays()):
-                    new[:n - 1] = old[:n - 1]
-            self._positions, self._orientations, self._headings, self._failures = grown
-        for array, value in zip(self._arrays(), values):
-            array[n - 1] = value
+    @property
+    def nodes(self):
+        """Each node's path from the root (the tree's)."""
+        return self.tree.paths
 
-    def _arrays(self):
-        return self._positions, self._orientations, self._headings, self._failures
+    @property
+    def parents(self):
+        """The node each node was extended from (-1: the root)."""
+        return self.tree.parents
+
+    def _add(self, trajectory, parent):
+        self.tree.add(trajectory, parent, self.system)
 
     def _best(self, target):
         errs = [_goal_error(target, t) for t in self.nodes]
@@ -398,22 +383,13 @@ class RRTCorrect(ob.Planner):
         return i, errs[i]
 
     def _nearest(self, towards: Goal) -> int:
-        """The node nearest the sample: by pose, or for a position sample by position plus
-        ``HEADING_WEIGHT`` (1 - cos) of the angle between the node's direction of travel
-        and the sample's direction (a car or needle reaches what is ahead of it), plus the
-        penalty of the node's failed extensions."""
-        n = len(self.nodes)
-        return nearest_node(self._positions[:n], self._orientations[:n], self._headings[:n],
-                            self._failures[:n], towards)
+        """The node nearest the sample (``tree.nearest_node``: a car or needle reaches what
+        is ahead of it; failed extensions count against a node)."""
+        return self.tree.nearest(towards)
 
     def _goal_candidate(self, target: Goal, rng) -> int:
-        """One of the ``goal_candidates`` nodes nearest the goal (failed extensions count
-        against a node), at random."""
-        n = len(self.nodes)
-        distance = pose_distance(self._positions[:n], self._orientations[:n], target)
-        distance = distance + FAILURE_PENALTY * self._failures[:n]
-        k = min(self.goal_candidates, n)
-        return int(rng.choice(np.argpartition(distance, k - 1)[:k]))
+        """One of the ``goal_candidates`` nodes nearest the goal, at random."""
+        return self.tree.near_goal(target, self.goal_candidates, rng)
 
     def _sample(self, rng) -> Goal:
         """A random position (with a random orientation unless ``position_samples``, or
@@ -488,7 +464,7 @@ class RRTCorrect(ob.Planner):
                                     lib.controls[choice], lib.durations[choice])
             if end_goal is not None and end_goal.fixes_base and system.m:
                 reach = reach_base(system, new.final_base, end_goal.base_from(new.final_base),
-                                   self._reach_rng, lib.unit)
+                                   self._reach_generator, lib.unit)
                 if reach is None:
                     continue
                 new = Trajectory.create(system, path.final_fibre, path.final_base,
@@ -506,13 +482,6 @@ class RRTCorrect(ob.Planner):
         if keep >= MIN_TRUNCATED:
             return Extension(_joined(path, nearest.prefix(keep)), True)
         return None
-
-    @property
-    def _reach_rng(self):
-        """The random numbers of ``reach_base``'s guesses (one stream of the planner's)."""
-        if getattr(self, "_reach_generator", None) is None:
-            self._reach_generator = self._generator(3)
-        return self._reach_generator
 
     def _extend_correct(self, node, towards: Goal, end_goal, tolerance, rng, stop=None):
         """Algorithm 5: extend, then SPC with obstacles towards ``towards`` (the extended path
@@ -576,7 +545,7 @@ class Anytime:
         if exact_path is not None:
             if self.best is None:
                 self.planner.first_exact = exact_path
-                self.rng = self.planner._generator(2)
+                self.rng = self.planner._generator(ANYTIME_STREAM)
                 self._offer(exact_path, None)
             self._simplify(exact_path, ptc)
         elif self.best is not None and self.since >= self.planner.resimplify_every:
@@ -652,26 +621,6 @@ def _joined(path, new):
 def base_stays_within(trajectory) -> bool:
     """The base within its limits along ``trajectory`` (``base_control.base_path_within``)."""
     return base_path_within(trajectory)
-
-
-def _last_control(trajectory):
-    """The control of a trajectory's last piece (None without pieces)."""
-    return trajectory.controls[-1] if trajectory.n_pieces else None
-
-
-def _direction_of_travel(system, fibre, base, control=None, still=0.05):
-    """Unit vector of the robot's motion in the world (its body origin's velocity), zero
-    when it stands (speed below ``still``).  The general form's twist needs the control:
-    ``control`` (the piece the robot is in), zero when there is none."""
-    if system.general:
-        if control is None:
-            return np.zeros(system.group.position_dim)
-        twist = system.twist(base, control)
-    else:
-        twist = system.twist(base)
-    velocity = np.real(np.ravel(fibre.world_velocity(twist)))
-    speed = np.linalg.norm(velocity)
-    return velocity / speed if speed >= still else np.zeros_like(velocity)
 
 
 def _goal_of(system, goal, si) -> Goal:

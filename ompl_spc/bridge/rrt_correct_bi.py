@@ -33,22 +33,19 @@ from ..core.trajectory import Trajectory
 from ..correction.budget import DEFAULT_ITERATIONS
 from .general_extend import GeneralLibrary
 from .rrt_correct import (
+    BACKWARD_STREAM,
     EXTENSION_TRIES,
-    FAILURE_PENALTY,
     GENERAL_PATHS,
-    HEADING_WEIGHT,
-    ORIENTATION_WEIGHT,
+    TREE_STREAM,
     RRTCorrect,
-    _direction_of_travel,
     _goal_of,
     _joined,
     base_grid,
     base_stays_within,
-    nearest_node,
     path_transforms,
-    pose_distance,
 )
 from .spaces import state_to_fibre_base, trajectory_to_path
+from .tree import FAILURE_PENALTY, HEADING_WEIGHT, ORIENTATION_WEIGHT, Tree, pose_distance
 
 CONNECT_SHARE = 0.5  # of the goal tolerance left for the error a join carries to the goal
 GOAL_ROOTS = 4  # backward roots sampled in a goal region that is not one state
@@ -91,51 +88,6 @@ class BackwardLibrary:
         return int(np.argmin(np.sum((self.anchors - base) ** 2, axis=1)))
 
 
-class _Nodes:
-    """A tree's paths and parents, with arrays (grown by doubling) for nearest queries:
-    the position and orientation features of each node's state, its direction of travel
-    and its failed extensions."""
-
-    def __init__(self):
-        self.paths, self.parents = [], []
-        self._arrays = None
-
-    def __len__(self):
-        return len(self.paths)
-
-    def add(self, path, parent, fibre, base, system, control=None):
-        self.paths.append(path)
-        self.parents.append(parent)
-        position, orientation = fibre.features()
-        values = (np.ravel(position), np.ravel(orientation),
-                  _direction_of_travel(system, fibre, base, control), 0.0)
-        n = len(self.paths)
-        if self._arrays is None or n > len(self._arrays[0]):
-            grown = [np.zeros((max(64, 2 * n),) + np.shape(v)) for v in values]
-            if self._arrays is not None:
-                for new, old in zip(grown, self._arrays):
-                    new[:n - 1] = old[:n - 1]
-            self._arrays = grown
-        for array, value in zip(self._arrays, values):
-            array[n - 1] = value
-
-    @property
-    def positions(self):
-        return self._arrays[0][:len(self)]
-
-    @property
-    def orientations(self):
-        return self._arrays[1][:len(self)]
-
-    @property
-    def headings(self):
-        return self._arrays[2][:len(self)]
-
-    @property
-    def failures(self):
-        return self._arrays[3][:len(self)]
-
-
 class RRTCorrectBi(RRTCorrect):
     """RRT-Correct with a forward and a backward tree (see the module).
 
@@ -159,12 +111,14 @@ class RRTCorrectBi(RRTCorrect):
     no correction).  Statistics besides ``RRTCorrect``'s (whose ``nodes`` and ``parents``
     are the forward tree's; ``corrections`` counts connections too): ``backward_nodes``
     (each node's path to the goal), ``backward_parents``, ``connections`` (attempts),
-    ``joins`` (joined paths verified exact: 1 after a solve that found one) and
+    ``joins`` (joined paths verified exact: 1 after a solve without an objective) and
     ``rejected_joins`` (joined paths that failed that check).
 
-    With an optimisation objective on the problem definition the joined path is simplified
-    once (``simplify_iterations`` of work) and the cheaper of the two returned, with
-    ``first_exact`` and ``improvements`` as RRT-Correct's anytime search keeps them.
+    With an optimisation objective on the problem definition the search goes on after the
+    first joined path, both trees growing, until the termination condition or
+    ``max_iterations`` (``Anytime``, as in ``RRTCorrect``): every joined path, and now and
+    then the best so far, is simplified (``simplify_iterations`` of work), and the cheapest
+    exact path is returned, with ``first_exact`` and ``improvements``.
     """
 
     simplify_iterations = DEFAULT_ITERATIONS  # one simplification of a long joined path
@@ -187,11 +141,17 @@ class RRTCorrectBi(RRTCorrect):
 
     def clear(self):
         super().clear()
-        self._backward = _Nodes()
+        self._backward = Tree(backward=True)
         self._pairs = {}  # (forward node, backward node) -> distance, untried pairs
         self.connections = 0
         self.joins = 0
         self.rejected_joins = 0
+
+    def statistics(self) -> dict:
+        """``RRTCorrect.statistics`` and the backward tree's and the connections' counters."""
+        return {**super().statistics(), "backward_nodes": len(self._backward),
+                "connections": self.connections, "joins": self.joins,
+                "rejected_joins": self.rejected_joins}
 
     @property
     def backward_nodes(self):
@@ -204,15 +164,15 @@ class RRTCorrectBi(RRTCorrect):
     def setup(self):
         """Builds both Extend libraries once."""
         super().setup()
-        if getattr(self, "backward_library", None) is None:
+        if self.backward_library is None:
             if self.system.general:
                 self.backward_library = GeneralLibrary.build(
-                    self.system, self._generator(2), GENERAL_PATHS * self.library_paths,
-                    self.library_pieces, self.piece_duration)
+                    self.system, self._generator(BACKWARD_STREAM),
+                    GENERAL_PATHS * self.library_paths, self.library_pieces, self.piece_duration)
             else:
                 self.backward_library = BackwardLibrary.build(
-                    self.system, self._generator(2), self.library_grid, self.library_paths,
-                    self.library_pieces, self.piece_duration)
+                    self.system, self._generator(BACKWARD_STREAM), self.library_grid,
+                    self.library_paths, self.library_pieces, self.piece_duration)
 
     def solve(self, ptc):
         system = self.system
@@ -224,8 +184,8 @@ class RRTCorrectBi(RRTCorrect):
         target = _goal_of(system, pdef.getGoal(), self.getSpaceInformation())
         tolerance = self.goal_tolerance if self.goal_tolerance is not None else \
             pdef.getGoal().getThreshold()
-        rng = self._generator(1)
-        if getattr(self, "backward_library", None) is None:
+        rng = self._generator(TREE_STREAM)
+        if self.backward_library is None:
             self.setup()
         if not self.nodes:
             self._add_forward(Trajectory.create(system, start_fibre, start_base,
@@ -237,22 +197,25 @@ class RRTCorrectBi(RRTCorrect):
         anytime = self._anytime(pdef, target, tolerance)
         solution = None
         last = None if self.max_iterations is None else self.iterations + self.max_iterations
-        while (solution is None and not ptc() and len(self._backward)
+        while ((solution is None or anytime is not None) and not ptc() and len(self._backward)
                and (last is None or self.iterations < last)):
             self.iterations += 1
             if self._pairs and rng.random() < self.goal_bias:
                 pair = self._pick_pair(rng)
             else:
                 pair = self._grow(rng.random() >= self.backward_share, tolerance, rng, ptc)
+            joined = None
             if pair is not None and not ptc():
-                solution = self._connect(*pair, target, tolerance, rng, ptc)
+                joined = self._connect(*pair, target, tolerance, rng, ptc)
+                solution = joined if solution is None else solution
+            if anytime is not None and solution is not None:  # both trees grow on
+                anytime.step(joined, ptc)
         if solution is None:
             best, error = self._best(target)
             path = trajectory_to_path(self.getSpaceInformation(), self.nodes[best])
             pdef.addSolutionPath(path, True, float(error), self.getName())
             return ob.PlannerStatus(ob.PlannerStatus.APPROXIMATE_SOLUTION)
-        if anytime is not None:  # an objective: the joined path simplified, the cheaper kept
-            anytime.step(solution, ptc)
+        if anytime is not None:  # an objective: the cheapest joined or simplified path
             anytime.finish()
             return ob.PlannerStatus(ob.PlannerStatus.EXACT_SOLUTION)
         pdef.addSolutionPath(trajectory_to_path(self.getSpaceInformation(), solution), False,
@@ -286,8 +249,7 @@ class RRTCorrectBi(RRTCorrect):
         return self._new_pairs(len(self.nodes) - 1, None)
 
     def _add_backward(self, path, parent):
-        self._backward.add(path, parent, path.start_fibre, path.start_base, self.system,
-                           path.controls[0] if path.n_pieces else None)
+        self._backward.add(path, parent, self.system)
         return self._new_pairs(None, len(self._backward) - 1)
 
     def _grow(self, forward, tolerance, rng, ptc):
@@ -296,18 +258,17 @@ class RRTCorrectBi(RRTCorrect):
         towards = self._sample(rng)
         if forward:
             node = self._nearest(towards)
-            towards = self._within_step(towards, self._positions[node], rng)
+            towards = self._within_step(towards, self.tree.positions[node], rng)
             path = self._extend_correct(node, towards, None, tolerance, rng, ptc)
             if path is None:
-                self._failures[node] += 1
+                self.tree.failures[node] += 1
                 return None
             if ptc():  # an extension cut short by ptc is not repeatable
                 return None
             nearest = self._add_forward(path, node)
         else:
             tree = self._backward
-            node = nearest_node(tree.positions, tree.orientations, -tree.headings,
-                                tree.failures, towards)
+            node = tree.nearest(towards)
             towards = self._within_step(towards, tree.positions[node], rng)
             path = self._extend_backward(node, towards)
             if path is None:
@@ -396,14 +357,14 @@ class RRTCorrectBi(RRTCorrect):
             others, other_positions = [(forward, b) for b in range(len(tree))], tree.positions
             offset = other_positions - position
             chord = np.linalg.norm(tree.orientations - orientation, axis=1)
-            distance = _pair_distance(offset, chord, self._headings[forward][None])
+            distance = _pair_distance(offset, chord, self.tree.headings[forward][None])
         else:
             position, orientation = (np.ravel(f) for f in
                                      tree.paths[backward].start_fibre.features())
-            others, other_positions = [(f, backward) for f in range(n)], self._positions[:n]
+            others, other_positions = [(f, backward) for f in range(n)], self.tree.positions
             offset = position - other_positions
-            chord = np.linalg.norm(self._orientations[:n] - orientation, axis=1)
-            distance = _pair_distance(offset, chord, self._headings[:n])
+            chord = np.linalg.norm(self.tree.orientations - orientation, axis=1)
+            distance = _pair_distance(offset, chord, self.tree.headings)
         k = min(3 * self.connect_candidates, len(distance))
         near = np.argpartition(distance, k - 1)[:k]
         near = [i for i in near[np.argsort(distance[near], kind="stable")]
@@ -421,8 +382,9 @@ class RRTCorrectBi(RRTCorrect):
         """One of the ``goal_candidates`` nearest untried pairs, at random (failed
         extensions of either node count against it); removed from the candidates."""
         pairs = list(self._pairs)
+        forward, backward = (np.array(side) for side in zip(*pairs))
         score = np.array([self._pairs[p] for p in pairs]) + FAILURE_PENALTY * (
-            self._failures[[f for f, _ in pairs]] + self._backward.failures[[b for _, b in pairs]])
+            self.tree.failures[forward] + self._backward.failures[backward])
         k = min(self.goal_candidates, len(pairs))
         pair = pairs[int(rng.choice(np.argpartition(score, k - 1)[:k]))]
         del self._pairs[pair]
@@ -446,7 +408,7 @@ class RRTCorrectBi(RRTCorrect):
         path = self._extend_correct(forward, towards, end_goal, reach, rng, ptc)
         if (path is None or ptc()
                 or end_goal.errors(path.final_fibre, path.final_base).worst > reach):
-            self._failures[forward] += 1
+            self.tree.failures[forward] += 1
             tree.failures[backward] += 1
             return None
         joined = _joined(path, after) if after.n_pieces else path
