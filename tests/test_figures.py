@@ -162,3 +162,19 @@ def test_an_attitude_figure_labels_its_axes_and_gives_no_position_error():
         "world x", "world y", "world z")
     assert error_ax.get_xlabel() and error_ax.get_ylabel()
     assert "m /" not in figures.summary(result) and " rad" in figures.summary(result)
+
+
+def test_a_mesh_scene_is_drawn_with_its_footprints():
+    from ompl_spc.app.suites import problems
+
+    name, record = next((n, r) for n, r in problems("meshes") if n == "bugtrap-car")
+    problem = ompl_spc.load_problem(record)
+    fig, ax = figures.scene_axes(np.zeros((1, 2)), problem.scene)
+    figures.draw_scene(ax, problem.scene)
+    from matplotlib.collections import PolyCollection
+
+    footprints = [c for c in ax.collections if isinstance(c, PolyCollection)]
+    assert footprints  # the mesh's triangles seen from above
+    corners = np.vstack([path.vertices for c in footprints for path in c.get_paths()])
+    assert len(corners) > 10
+    assert_inside_view(ax, corners)

@@ -252,7 +252,7 @@ def _draw_footprint(ax, obstacle, label):
     collection: fast for thousands of triangles)."""
     from matplotlib.collections import PolyCollection
 
-    from ..core.geometry.meshes import footprint
+    from ...core.geometry.meshes import footprint
 
     triangles = footprint(obstacle.mesh, obstacle.rotation(3), obstacle.center)
     ax.add_collection(PolyCollection(triangles, facecolors=OBSTACLE["color"],
