@@ -21,8 +21,7 @@ from ompl import base as ob
 from ompl import util as ou
 
 from ..core import checks
-from ..core.base_control import base_grid as grid_of_bases
-from ..core.base_control import base_path_within, reach_base, transition
+from ..core.base_control import base_grid, base_path_within, reach_base, transition
 from ..core.errors import InputError
 from ..core.goal import Goal
 from ..core.trajectory import Trajectory
@@ -75,7 +74,7 @@ class Library:
         m = system.m
         low_z, high_z = system.limits.base_bounds()
         low_u, high_u = system.limits.control_bounds()
-        starts = base_grid(system, grid)
+        starts = library_starts(system, grid)
         g = starts.shape[0]
         controls = rng.uniform(control_scale * low_u, control_scale * high_u,
                                (g, paths, pieces, m))
@@ -101,10 +100,10 @@ class Library:
         return int(np.argmin(np.sum((self.starts - base) ** 2, axis=1)))
 
 
-def base_grid(system, grid):
-    """``grid`` values per base axis within the limits (fewer when grid^m would exceed
-    ``MAX_LIBRARY_STARTS``), all their combinations: shape (G, m)."""
-    return grid_of_bases(system.limits, grid, MAX_LIBRARY_STARTS)
+def library_starts(system, grid):
+    """The base values a library's paths start (or end) at: ``base_control.base_grid``,
+    ``grid`` per axis, capped at ``MAX_LIBRARY_STARTS`` in all: shape (G, m)."""
+    return base_grid(system.limits, grid, MAX_LIBRARY_STARTS)
 
 
 def path_transforms(system, start_base, controls, durations):

@@ -40,8 +40,8 @@ from .rrt_correct import (
     RRTCorrect,
     _goal_of,
     _joined,
-    base_grid,
     base_stays_within,
+    library_starts,
     path_transforms,
 )
 from .spaces import state_to_fibre_base, trajectory_to_path
@@ -72,7 +72,7 @@ class BackwardLibrary:
         m = system.m
         low_z, high_z = system.limits.base_bounds()
         low_u, high_u = system.limits.control_bounds()
-        anchors = base_grid(system, grid)
+        anchors = library_starts(system, grid)
         g = anchors.shape[0]
         controls = rng.uniform(low_u, high_u, (g, paths, pieces, m))
         durations = np.full((g, paths, pieces), duration)
