@@ -267,10 +267,9 @@ def _after_run(planner, problem, si) -> RunFindings:
     from ..formats.problems import path_costs
 
     work = PlannerWork()
-    if isinstance(planner, RRTCorrect):
-        first = planner.first_exact
-        work = PlannerWork(planner.corrections,  # both trees of RRTCorrectBi
-                           len(planner.nodes) + len(getattr(planner, "backward_nodes", ())),
+    if isinstance(planner, RRTCorrect):  # and RRTCorrectBi: its counters add the backward tree
+        stats, first = planner.statistics(), planner.first_exact
+        work = PlannerWork(stats["corrections"], stats["nodes"] + stats.get("backward_nodes", 0),
                            list(planner.improvements),
                            None if first is None else trajectory_json(first))
     elif isinstance(planner, PlannerThenSPC):
