@@ -19,6 +19,7 @@ from ompl_spc.formats import CorrectionProblem
 
 HERE = Path(__file__).resolve().parents[1] / "examples" / "custom_system"
 sys.path.insert(0, str(HERE))  # where mymodels lives ("system": "mymodels:aircraft")
+ITERATIONS, TIME = 300, 600.0  # the work bound (seed 3 needs 30); the time is a safety net
 GUST = np.array([0.0, 0.25, -0.15, 0.03, 0.0, 0.06])  # a body twist: 0.3 m off, 4 degrees
 
 
@@ -27,9 +28,10 @@ def main(output="aircraft.png"):
     ou.setLogLevel(ou.LogLevel.LOG_WARN)
     problem = ompl_spc.load_problem(HERE / "plan_aircraft.json")
     ss = problem.simple_setup()
-    ss.setPlanner(ompl_spc.RRTCorrect(ss.getSpaceInformation()))
-    print(f"aircraft: planning among {len(problem.scene.obstacles)} spheres with RRT-Correct ...")
-    ss.solve(120.0)
+    ss.setPlanner(ompl_spc.RRTCorrect(ss.getSpaceInformation(), max_iterations=ITERATIONS))
+    print(f"aircraft: planning among {len(problem.scene.obstacles)} spheres with RRT-Correct, "
+          f"up to {ITERATIONS} iterations ...")
+    ss.solve(TIME)
     plan = ompl_spc.path_to_trajectory(problem.system, ss.getSolutionPath())
     check = problem.check(plan)
     print(f"aircraft: RRT-Correct {'exact' if check.exact else 'not exact'}, goal error "
