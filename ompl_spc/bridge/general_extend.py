@@ -23,7 +23,8 @@ Durations are set so that a piece covers about ``REACH`` metres at the system's 
 dynobench-sized rooms the paths were tuned in, ``SCENE_SHARE`` of its diagonal
 (``extent``): a kinematic car crossing a 40 m maze in 1 m pieces needs a hundred nodes, and
 every node's correction costs with its path's length (``benchmarks/mesh_planning.py``,
-the maze: exact within 60 s CPU with pieces of 4 m and 8 m).
+the maze, rrt-correct-bi, 60 s CPU: seed 1 not exact with 1 m pieces, exact with 4 m and
+8 m; with this rule's 5.7 m exact in seeds 2 and 3, not 1).
 """
 
 from __future__ import annotations
