@@ -7,14 +7,24 @@ this one process on the same problems; the script prints ratios against the base
 the cost of correcting 10-, 100- and 1000-piece trajectories.
 
     python benchmarks/correct.py [--problems FILE.jsonl ...] [--limit N] [--generated N]
+    python benchmarks/correct.py --compare REV [--problems ...] [--repeat N]
 
-By default the example problems of ``examples/`` (free and with obstacles).
+By default the example problems of ``examples/`` (free and with obstacles).  ``--compare``
+runs the Newton corrections of this tree and of git revision REV in this one process,
+problem by problem in turn, and prints each system's median of the fastest of ``--repeat``
+runs in CPU time (a shared machine's load touches both alike) and their ratio.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
+import re
+import subprocess
+import sys
+import tarfile
+import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -122,6 +132,63 @@ def harder(count):
               f"{np.median(times):7.2f} ms  p90 {np.percentile(times, 90):7.2f} ms")
 
 
+def revision(rev, folder):
+    """The package at git revision ``rev`` importable as ``ompl_spc_rev`` from ``folder``."""
+    root = Path(__file__).resolve().parents[1]
+    archive = subprocess.run(["git", "archive", "--format=tar", rev, "ompl_spc"], cwd=root,
+                             check=True, capture_output=True).stdout
+    with tempfile.TemporaryFile() as tar:
+        tar.write(archive)
+        tar.seek(0)
+        with tarfile.open(fileobj=tar) as files:
+            files.extractall(folder, filter="data")
+    package = Path(folder) / "ompl_spc_rev"
+    (Path(folder) / "ompl_spc").rename(package)
+    for source in package.rglob("*.py"):
+        text = source.read_text()
+        source.write_text(re.sub(r"\bompl_spc(?=[. ]|$)", "ompl_spc_rev", text, flags=re.M))
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("ompl_spc_rev.correction"), \
+        importlib.import_module("ompl_spc_rev.formats")
+
+
+def compare(rev, paths, limit, repeat):
+    """Median CPU ms per system of this tree's corrections and of revision ``rev``'s."""
+    from ompl_spc import correction, formats
+
+    with tempfile.TemporaryDirectory() as folder:
+        versions = {rev: revision(rev, folder), "this tree": (correction, formats)}
+        for path in paths:
+            records = [json.loads(line) for line in path.read_text().splitlines()[:limit]
+                       if line.strip()]
+            runs = {}
+            for label, (module, parse) in versions.items():
+                problems = [parse.parse_correction_problem(r) for r in records]
+                for p in problems:  # compiled kernels and caches warm before timing
+                    module.correct(p.trajectory, p.goal, p.tolerance, scene=p.scene,
+                                   original=p.original)
+                runs[label] = (module, problems, np.full(len(records), np.inf), [])
+            for round_ in range(repeat):
+                for i in range(len(records)):
+                    for module, problems, best, solved in runs.values():
+                        p = problems[i]
+                        start = time.process_time()
+                        result = module.correct(p.trajectory, p.goal, p.tolerance,
+                                                scene=p.scene, original=p.original)
+                        best[i] = min(best[i], time.process_time() - start)
+                        if not round_:
+                            solved.append(result.success)
+            names = np.array([r["trajectory"]["system"] for r in records])
+            print(f"\n{path.name}: median CPU ms (fastest of {repeat} runs per problem)")
+            for name in dict.fromkeys(names):
+                cells = [(1e3 * np.median(best[names == name]),
+                          np.mean(np.array(solved)[names == name]))
+                         for _, _, best, solved in runs.values()]
+                (old, old_ok), (new, new_ok) = cells
+                print(f"  {name:8s} {rev} {old:8.2f} ({old_ok:.0%} solved)  this tree "
+                      f"{new:8.2f} ({new_ok:.0%})  {old / new:5.2f}x")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--problems", nargs="*", type=Path,
@@ -131,7 +198,12 @@ def main():
     parser.add_argument("--no-baseline", action="store_true")
     parser.add_argument("--generated", type=int, default=0, metavar="N",
                         help="also N generated harder problems per system")
+    parser.add_argument("--compare", metavar="REV", help="against git revision REV instead")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per problem (--compare)")
     args = parser.parse_args()
+    if args.compare:
+        compare(args.compare, args.problems, args.limit, args.repeat)
+        return
     for path in args.problems:
         lines = path.read_text().splitlines()[:args.limit]
         problems = [parse_correction_problem(json.loads(line)) for line in lines if line.strip()]
