@@ -9,6 +9,7 @@ from conftest import EXAMPLES, run
 from ompl_spc.app import generate
 from ompl_spc.bridge.problem import load_problem
 from ompl_spc.bridge.tracking import Tracker, TrackingOptions, track
+from ompl_spc.core.errors import InputError
 from ompl_spc.core.simulation import Disturbance, Simulation
 
 TRACK_SEGWAY = EXAMPLES / "track_segway.json"
@@ -56,6 +57,19 @@ def test_closed_loop_ends_nearer_the_goal_than_open_loop_and_never_collides(syst
     assert np.median(closed) <= 0.1, closed
 
 
+@pytest.mark.parametrize("system", ["car", "needle"])
+def test_a_cycle_spends_at_most_its_counted_work(system):
+    """Each cycle's solver iterations stay within the budget its options name (its goals
+    share the cycle's iterations, each tried with and without the clearance), and some
+    cycles work."""
+    problem = problem_for(system, 1)
+    options = TrackingOptions(planar_iterations=40, spatial_iterations=20)
+    result = track(problem, seed=1, options=options)
+    budget = 40 if system == "car" else 20
+    assert result.cycle_iterations and max(result.cycle_iterations) <= 2 * budget
+    assert sum(result.cycle_iterations) > 0
+
+
 def test_a_seed_repeats_a_run_exactly():
     problem = problem_for("segway", 1)
     first, second = track(problem, seed=5), track(problem, seed=5)
@@ -90,7 +104,8 @@ def test_track_command_writes_the_contract(tmp_path):
     result = json.loads(out.read_text())
     assert code == (0 if result["reached"] else 1), err
     for key in ("reached", "final_state", "position_error", "executed", "corrections",
-                "replans", "replan_log", "model", "cycle_times_s", "cycle_cpu_times_s"):
+                "replans", "replan_log", "model", "cycle_times_s", "cycle_cpu_times_s",
+                "cycle_iterations"):
         assert key in result
     model = result["model"]
     assert set(model["true"]) == set(model["estimate"]) == set(model["std"]) == {
@@ -98,6 +113,7 @@ def test_track_command_writes_the_contract(tmp_path):
     assert len(model["estimates"]) >= 2 and model["estimates"][-1]["values"] == model["estimate"]
     assert result["replans"] == sum(r["outcome"] != "none" for r in result["replan_log"])
     assert result["corrections"] > 0 and len(result["cycle_times_s"]) >= result["corrections"]
+    assert len(result["cycle_iterations"]) == len(result["cycle_times_s"])
     final = result["executed"][-1]
     assert final == result["final_state"]
     goal = json.loads(TRACK_SEGWAY.read_text())["goal"]
@@ -108,6 +124,13 @@ def test_track_command_writes_the_contract(tmp_path):
     assert opened["corrections"] == 0 and opened["cycle_times_s"] == []
     assert opened["model"]["estimate"] is None and opened["model"]["true"] == model["true"]
     assert opened["position_error"] > result["position_error"]
+
+
+@pytest.mark.parametrize("field", ["planar_iterations", "spatial_iterations",
+                                   "correction_iterations", "position_horizon"])
+def test_bad_tracking_option_names_the_field(field):
+    with pytest.raises(InputError, match=field):
+        TrackingOptions(**{field: 0})
 
 
 @pytest.mark.parametrize("change, field", [

@@ -6,18 +6,19 @@ trailer) is driven by the plan's own controls (they are not the base's rates, so
 no ramp of the base to follow), and SPC's corrections are its whole feedback.
 
 Every ``period`` the rest of the plan is corrected from the measured pose by SPC with
-obstacles, with the original plan kept as the reference path of Algorithm 2 (its
-pieces followed exactly across corrections: ``CorrectionResult.sources``), so errors do
-not add up and obstacles stay avoided; corrected paths keep ``clearance`` from obstacles
-for the drift between cycles.  Corrections integrate the model the tracker estimates
-online from the measured motion (``core.estimation``: the curvature a needle really has,
-a car's slip), so they do not bend the same wrong way cycle after cycle.  A correction
-that fails leaves the plan as it is until the next period; ``replan_after`` failures in a
-row replan from the measured state, and so does one failure when the plan, from where the
-robot is, collides.  A replan respects what was left of the plan: first SPC with obstacles
-on the rest of the reference from the measured pose, with more work than a cycle; then
-RRT-Correct, its tree bounded to paths no longer than ``REPLAN_GROWTH`` times the rest
-(plus ``REPLAN_SLACK``).
+obstacles, with the original plan kept as the reference path of Algorithm 2 (its pieces
+followed exactly across corrections: ``CorrectionResult.sources``), so errors do not add
+up and obstacles stay avoided; corrected paths keep ``clearance`` from obstacles for the
+drift between cycles. Corrections integrate the model the tracker estimates online from
+the measured motion (``core.estimation``: the curvature a needle really has, a car's
+slip), so they do not bend the same wrong way cycle after cycle. A correction that fails
+towards the goal's pose is tried towards its position alone (``position_horizon``); one
+that fails leaves the plan as it is until the next period; ``replan_after`` failures in
+a row replan from the measured state, and so does one failure when the plan, from where
+the robot is, collides. A replan respects what was left of the plan: first SPC with
+obstacles on the rest of the reference from the measured pose, with more work than a
+cycle; then RRT-Correct, its tree bounded to paths no longer than ``REPLAN_GROWTH``
+times the rest (plus ``REPLAN_SLACK``).
 
 ``Tracker`` is the controller alone, for a robot or simulator of one's own: measurements
 in, controls out.  ``track`` closes the loop with ``core.simulation``.
@@ -25,6 +26,7 @@ in, controls out.  ``track`` closes the loop with ``core.simulation``.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field, replace
 
@@ -32,6 +34,7 @@ import numpy as np
 
 from ..core import checks
 from ..core.base_control import BaseTracker
+from ..core.errors import InputError
 from ..core.estimation import EstimatorSettings, ModelEstimate, ModelEstimator
 from ..core.goal import Goal, GoalErrors
 from ..core.lie import stack
@@ -71,8 +74,13 @@ class TrackingOptions:
     gains: tuple = (2.0, 0.5)  # the base loop's (kp, ki)
     margin: float = 0.25  # corrections aim within this fraction of the problem's tolerance
     clearance: float = 0.1  # m corrected paths keep from obstacles, for what comes between
-    position_fallback: bool = True  # near the end, the position alone when the pose fails
-    position_horizon: float = REPLAN_HORIZON  # s before the plan's end: "near the end"
+    position_fallback: bool = True  # the position alone when the pose fails
+    position_horizon: float = REPLAN_HORIZON  # s before the plan's end from when it may
+    # (inf: anywhere; among obstacles 0.15-0.3 m beside 20-40-piece needle plans, pose
+    # corrections fail for seconds on end where the position's three segments still
+    # succeed, but the final orientation suffers: benchmarks/tracking.py --harder)
+    position_after: int | None = None  # anywhere on the plan after this many failed
+    # cycles in a row (None: only within ``position_horizon``)
     estimate: bool = True  # estimate the model online; corrections integrate the estimate
     estimator: EstimatorSettings | None = None  # its noise settings; None: the defaults,
     # with ``track`` the simulated localisation's noise (what a sensor's datasheet says)
@@ -83,10 +91,14 @@ class TrackingOptions:
         checks.integer(self.replan_iterations, "replan_iterations", low=1)
         checks.positive(self.replan_time, "replan_time")
         checks.positive(self.correction_time, "correction_time")
-        for name in ("correction_iterations", "planar_iterations", "spatial_iterations"):
+        for name in ("correction_iterations", "planar_iterations", "spatial_iterations",
+                     "position_after"):
             if getattr(self, name) is not None:
                 checks.integer(getattr(self, name), name, low=1)
-        checks.positive(self.position_horizon, "position_horizon")
+        horizon = self.position_horizon
+        if not (checks.is_number(horizon) or horizon == math.inf) or not horizon > 0:
+            raise InputError("position_horizon", f"must be > 0 s (inf: the whole plan), got "
+                             f"{self.position_horizon!r}")
         checks.flag(self.estimate, "estimate")
         checks.instance(self.estimator, EstimatorSettings, "estimator", "EstimatorSettings",
                         optional=True)
@@ -227,12 +239,14 @@ class Tracker:
         return out
 
     def _cycle(self, measured_fibre, began):
-        """Correct the rest of the plan from the measured pose towards the goal's pose, and
-        in the plan's last ``position_horizon`` s, when that fails (little is left to
-        stretch), towards its position alone.  The verified path (a success, or a failed
-        correction's closest) that ends nearest the goal's position is adopted if nearer
-        than the plan would end.  ``began``: when the cycle's work (the estimate's update
-        included) began: wall clock and processor time."""
+        """Correct the rest of the plan from the measured pose towards the goal's pose,
+        and in the plan's last ``position_horizon`` s (or after ``position_after`` failed
+        cycles), when that fails (obstacles close by, little left to stretch), towards
+        its position alone.
+        The verified path (a success, or a failed correction's closest) that ends
+        nearest the goal's position is adopted if nearer than the plan would end.
+        ``began``: when the cycle's work (the estimate's update included) began: wall
+        clock and processor time."""
         self.since_cycle = 0.0
         rest = replace(self.plan.suffix(self.plan_time), system=self.system)
         if rest.n_pieces == 0:
@@ -240,7 +254,10 @@ class Tracker:
         projected = rest.with_start(measured_fibre)
         reference_times = np.interp(self.plan_time + rest.knot_times, self.plan.knot_times,
                                     self.reference_knots)
-        late = self.options.position_fallback and rest.duration <= self.options.position_horizon
+        options = self.options
+        late = options.position_fallback and (
+            rest.duration <= options.position_horizon
+            or (options.position_after is not None and self.failures >= options.position_after))
         candidates, work = self._corrections(projected, reference_times, late)
         miss = self.goal.errors(projected.final_fibre).position
         best = min(candidates, key=lambda c: c.miss, default=None)
