@@ -16,7 +16,8 @@ plan; the generator keeps those the plan clears) and a few oriented boxes 0.25-0
 it, tolerance 0.05 m, default disturbances.
 
     python benchmarks/tracking.py [--problems 8] [--seeds 3] [--systems needle car segway]
-                                  [--nominal] [--harder]
+                                  [--nominal] [--harder] [--position-horizon S]
+                                  [--position-after N]
 """
 
 from __future__ import annotations
@@ -68,16 +69,17 @@ def harder_needle(k):
     return load_problem(spec)
 
 
-def runs(system, problems, seeds, nominal=False, pieces=20, family=None):
+def runs(system, problems, seeds, nominal=False, pieces=20, family=None, options=None):
     """Per run: the closed-, open- (and with ``nominal`` nominal-model closed-) loop final
     errors, every cycle's time and work, collisions, replans and the final estimate's
-    errors.  ``family``: a function of k giving problem k (default: ``problems_of``)."""
+    errors.  ``family``: a function of k giving problem k (default: ``problems_of``);
+    ``options``: the closed loop's ``TrackingOptions`` (default: the defaults)."""
     out = defaultdict(list)
     scenes = (problems_of(system, problems, pieces) if family is None
               else [family(k) for k in range(problems)])
     for problem in scenes:
         for seed in range(seeds):
-            result = track(problem, seed=seed)
+            result = track(problem, seed=seed, options=options)
             open_loop = track(problem, seed=seed, options=TrackingOptions(open_loop=True))
             out["closed"].append(result.errors.position)
             out["open"].append(open_loop.errors.position)
@@ -106,7 +108,15 @@ def main():
                         help="skip the cycle time against plan length")
     parser.add_argument("--harder", action="store_true",
                         help="only the needle on the harder scenes (harder_needle)")
+    parser.add_argument("--position-horizon", type=float, default=None,
+                        help="TrackingOptions.position_horizon, s (inf: anywhere)")
+    parser.add_argument("--position-after", type=int, default=None,
+                        help="TrackingOptions.position_after, failed cycles in a row")
     args = parser.parse_args()
+    fallback = {key: value for key, value in (("position_horizon", args.position_horizon),
+                                              ("position_after", args.position_after))
+                if value is not None}
+    options = TrackingOptions(**fallback)
     ou.setLogLevel(ou.LogLevel.LOG_WARN)  # replans print OMPL's info lines otherwise
     print(f"{'system':8s} {'runs':>5s} {'<= 5 cm':>8s} {'closed median':>14s} {'p90':>8s} "
           f"{'open median':>12s} {'open/closed':>12s} {'collisions':>11s} "
@@ -115,7 +125,7 @@ def main():
     family = harder_needle if args.harder else None
     for system in ["needle"] if args.harder else args.systems:
         r = results[system] = runs(system, args.problems, args.seeds, args.nominal,
-                                   family=family)
+                                   family=family, options=options)
         closed, opened = r["closed"], r["open"]
         print(f"{system:8s} {len(closed):5d} {100 * np.mean(closed <= WITHIN):7.0f}% "
               f"{np.median(closed):12.4f} m {np.percentile(closed, 90):6.3f} m "
