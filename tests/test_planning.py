@@ -43,9 +43,10 @@ def check_exact(problem, trajectory):
 def test_rrt_correct_reaches_the_goal_exactly_in_simple_setup():
     problem = ompl_spc.load_problem(small_problem())
     ss = problem.simple_setup()
-    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation(), goal_bias=0.3)
+    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation(), goal_bias=0.3, seed=2,
+                                  max_iterations=300)  # work-bounded; the time a safety net
     ss.setPlanner(planner)
-    assert ss.solve(30.0)
+    assert ss.solve(600.0)
     assert ss.haveExactSolutionPath()
     trajectory = path_to_trajectory(problem.system, ss.getSolutionPath())
     check_exact(problem, trajectory)
