@@ -39,6 +39,7 @@ PROBE_STEPS = 8  # RK4 steps of the probe that sets a piece's sub-steps
 DIFFERENCE = 1e-6  # step (scaled coordinates, and in c) of the finite differences
 COMPLEX_STEP = 1e-30  # imaginary step of complex-step derivatives
 RESTORE_STEPS = 12  # chord-Newton steps restoring the end base
+ADMISSIBLE_STEPS = 6  # of them at a bound: slower convergence counts as not admissible
 RESTORED = 1e-12  # end base error at which the restoration stops
 CONVERGED = 1e-7  # an error below this is below RESTORED after one more Newton step
 BOUND_SHARE = 0.98  # share of the way to a control limit the linear deformation may go
@@ -319,11 +320,12 @@ class GeneralPieces(Pieces):
         self._last = (c.tobytes(), p)
         return self.split(p)
 
-    def _deform(self, owner, c, warm=True):
+    def _deform(self, owner, c, warm=True, steps=RESTORE_STEPS):
         """Parameters (rows, k + 1) of the pieces ``owner`` at deformation parameters c: a
         step along the direction, then Newton steps back to the end base, each along the
         pseudo-inverse's columns with their Jacobian from one batch of differences; with
-        ``warm`` started from (and kept for the next call) the last restoration's offset."""
+        ``warm`` started from (and kept for the next call) the last restoration's offset;
+        at most ``steps`` Newton steps."""
         p = self.parameters[owner].copy()
         moving = np.nonzero(c != 1.0)[0]
         if not moving.size:
@@ -339,7 +341,7 @@ class GeneralPieces(Pieces):
             rows = np.repeat(owner, m + 1)
             bumps = np.concatenate([np.zeros((len(owner), 1, q.shape[1])),
                                     DIFFERENCE * np.swapaxes(back, 1, 2)], axis=1)
-            for _ in range(RESTORE_STEPS):
+            for _ in range(steps):
                 trial = (q[:, None, :] + bumps).reshape(-1, q.shape[1])
                 z = self._evaluate(trial, False, rows)[0].reshape(len(owner), m + 1, m)
                 error = z[:, 0] - target
@@ -403,7 +405,7 @@ class GeneralPieces(Pieces):
         target = np.tile(self._target, (2, 1))
         c = np.concatenate([lo, hi])
         for halving in range(BOUND_HALVINGS + 1):
-            p = self._deform(owner, c, warm=False)
+            p = self._deform(owner, c, warm=False, steps=ADMISSIBLE_STEPS)
             error = np.abs(self._evaluate(p, False, owner)[0] - target).max(axis=1, initial=0.0)
             bad = (np.any(p < lower, axis=1) | np.any(p > upper, axis=1)
                    | ~(error <= 1e3 * RESTORED))
