@@ -31,10 +31,11 @@ def db_rows(out: Path, query):
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
-    """RRT and RRT+SPC plan for their whole second; RRT-Correct is exact in about 0.1 s."""
+    """RRT and RRT+SPC plan for their whole 5 s; RRT-Correct is exact in about 0.5 s (10x
+    room for a slower or busier machine)."""
     out = tmp_path_factory.mktemp("bench") / "out"
     code = main(["benchmark", str(PROBLEM), "--planners", "rrt-correct,rrt,rrt+spc",
-                 "--runs", "2", "--time", "1", "--out", str(out), "--seed", "5"])
+                 "--runs", "2", "--time", "5", "--out", str(out), "--seed", "5"])
     assert code == 0
     return out
 

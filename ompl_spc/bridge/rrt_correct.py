@@ -226,6 +226,8 @@ class RRTCorrect(ob.Planner):
         self.system = system
         self.scene = si.scene
         self.sampling_bounds = si.sampling_bounds
+        # the diagonal of the sampled region (m): a general system's library pieces grow with it
+        self.sampling_extent = float(np.linalg.norm(np.subtract(*si.sampling_bounds[::-1])))
         self.goal_bias = goal_bias
         self.goal_candidates = goal_candidates
         self.position_samples = position_samples
@@ -291,7 +293,8 @@ class RRTCorrect(ob.Planner):
             if self.system.general:
                 self.library = GeneralLibrary.build(self.system, rng, GENERAL_PATHS
                                                     * self.library_paths,
-                                                    self.library_pieces, self.piece_duration)
+                                                    self.library_pieces, self.piece_duration,
+                                                    self.sampling_extent)
             else:
                 self.library = Library.build(self.system, rng, self.library_grid,
                                              self.library_paths, self.library_pieces,
@@ -499,7 +502,8 @@ class RRTCorrect(ob.Planner):
         self.corrections += 1
         options = CorrectionOptions(  # samples need not be reached: no restarts, no search
             SolverOptions(progress=self.progress, last_resort=False,
-                          fallback=end_goal is not None and towards.fixes_orientation),
+                          fallback=self.system.general
+                          or (end_goal is not None and towards.fixes_orientation)),
             ObstacleOptions(alpha=self.alpha, restarts=0), SearchOptions(share=0.0),
             seed=int(rng.integers(2**31)))
         result = correct(extended, towards, tolerance, scene=self.scene, original=extended,

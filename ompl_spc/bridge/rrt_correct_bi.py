@@ -168,7 +168,8 @@ class RRTCorrectBi(RRTCorrect):
             if self.system.general:
                 self.backward_library = GeneralLibrary.build(
                     self.system, self._generator(BACKWARD_STREAM),
-                    GENERAL_PATHS * self.library_paths, self.library_pieces, self.piece_duration)
+                    GENERAL_PATHS * self.library_paths, self.library_pieces, self.piece_duration,
+                    self.sampling_extent)
             else:
                 self.backward_library = BackwardLibrary.build(
                     self.system, self._generator(BACKWARD_STREAM), self.library_grid,
