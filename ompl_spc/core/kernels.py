@@ -182,7 +182,12 @@ def magnus_se3(twists, steps, substeps, stretch):
 # kind by the built-in's identity and its tests hold these against the vectorised twists.
 CAR, SEGWAY, STEERED = 0, 1, 2  # planar kinds: turn (omega + bias) v, omega + bias, v tan(phi) / L
 _flows = {}  # name -> compiled flow kernel (False when it cannot be had)
-_NODES = _NEEDLE_TURN = None  # magnus's (which imports this module), set on compiling
+# Magnus's three Gauss-Legendre nodes and sub-step amount (``magnus`` takes them from here, so
+# that the compiled needle flow and the NumPy path share them without an import cycle)
+_ROOT = np.sqrt(15.0)
+MAGNUS_NODES = np.array([0.5 - _ROOT / 10.0, 0.5, 0.5 + _ROOT / 10.0])
+MAGNUS_TURN_PER_STEP = 0.25  # (rotation rate + speed + sqrt of the twist's rate) * duration, c = 1
+_NODES = _NEEDLE_TURN = None  # set on compiling
 
 
 def compiled_flow(name):
@@ -195,15 +200,14 @@ def compiled_flow(name):
             return None
         from numba import njit
 
-        from .magnus import NODES, TURN_PER_STEP
-
         compile_ = njit(cache=True, nogil=True)
         if name == "planar":
             globals()["_planar_rates"] = compile_(planar_rates)
             _flows[name] = compile_(planar_flow)
             _flows[name](CAR, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.1, 0.1, 1.0)
         else:
-            globals().update(_NODES=NODES, _NEEDLE_TURN=TURN_PER_STEP, _magnus=magnus)
+            globals().update(_NODES=MAGNUS_NODES, _NEEDLE_TURN=MAGNUS_TURN_PER_STEP,
+                             _magnus=magnus)
             _flows[name] = compile_(needle_flow)
             _flows[name](0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.1, 0.1, 1.0, 1.0)
     return _flows[name] or None

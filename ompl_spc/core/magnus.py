@@ -23,8 +23,8 @@ from . import kernels
 from .pieces import Pieces, one_step_count, step_count
 
 _ROOT = np.sqrt(15.0)
-NODES = np.array([0.5 - _ROOT / 10.0, 0.5, 0.5 + _ROOT / 10.0])
-TURN_PER_STEP = 0.25  # (rotation rate + speed + sqrt of the twist's rate) * duration, c = 1
+NODES = kernels.MAGNUS_NODES
+TURN_PER_STEP = kernels.MAGNUS_TURN_PER_STEP
 COMPLEX_STEP = 1e-30
 
 
