@@ -4,6 +4,7 @@ in the legend, empty benchmark boxes say "n/a", and every planner's path can be 
 
 import itertools
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ from conftest import EXAMPLES
 
 import ompl_spc
 from ompl_spc.app import benchmark_report, figures
-from ompl_spc.app.benchmark import RunRecord
+from ompl_spc.app.benchmark_report import RunRow
 from ompl_spc.formats import parse_trajectory
 
 
@@ -99,11 +100,11 @@ def test_correction_title_is_one_short_line_and_the_numbers_are_in_the_legend(
 
 
 def run_record(planner, exact=False, trajectory=None, error=1.0, time=1.0):
-    return RunRecord(problem_name="plan_car", planner=planner, run=0, seed=1,
+    return RunRow(problem_name="plan_car", planner=planner, run=0, seed=1,
                      solved=exact, approximate=trajectory is not None and not exact,
                      has_path=trajectory is not None, verified_exact=exact, time=time,
                      errors=None if trajectory is None else {"position": error},
-                     spc_calls=0, tree_nodes=1, trajectory=trajectory, log="")
+                     spc_calls=0, tree_nodes=1, trajectory=trajectory)
 
 
 @pytest.fixture(scope="module")
@@ -145,6 +146,42 @@ def test_every_planner_gets_its_own_panel_and_no_path_is_said(car_path):
     assert not [ln for ln in panels["c"].get_lines() if ln.get_label().startswith("best path")]
     for ax in fig.axes:
         assert_inside_view(ax, obstacle_vertices(ax))
+
+
+def test_without_progress_rows_the_sixth_panel_is_hidden(car_path):
+    records = [run_record("a", True, car_path, 1e-9)]
+    problem = json.loads((EXAMPLES / "plan_car.json").read_text())
+    fig = benchmark_report.planners_figure(records, ["a"], [("plan_car", problem)])
+    assert [ax.get_visible() for ax in fig.axes] == [True] * 5 + [False]
+
+
+def test_the_paths_title_says_why_this_problem(car_path):
+    records = [run_record("a", True, car_path, 1e-9)]
+    problem = json.loads((EXAMPLES / "plan_car.json").read_text())
+    alone = benchmark_report.paths_figure(records, "plan_car", problem, ["a"])
+    assert alone.get_suptitle() == "plan_car: each planner's best path"
+    of_three = benchmark_report.paths_figure(records, "plan_car", problem, ["a"], among=3)
+    assert of_three.get_suptitle() == ("plan_car, of 3 problems the one with the most "
+                                       "verified exact runs: each planner's best path")
+
+
+def test_the_showcase_is_the_problem_with_most_exact_runs(car_path):
+    records = [run_record("a", True, car_path, 1e-9), run_record("b", False, car_path, 0.8)]
+    other = [replace(r, problem_name="other", verified_exact=True) for r in records]
+    problems = [("plan_car", {}), ("other", {}), ("third", {})]
+    assert benchmark_report._showcase(records + other, problems)[0] == "other"
+
+
+def test_our_planners_paths_say_when_they_were_not_simplified(car_path):
+    planners = ["rrt-correct", "rrt+spc", "rrt"]
+    records = [run_record(p, True, car_path, 1e-9) for p in planners]
+    problem = json.loads((EXAMPLES / "plan_car.json").read_text())
+    note = "not simplified (run with --optimize)"
+    for objective, noted in ((None, {"rrt-correct", "rrt+spc"}), ("duration", set())):
+        fig = benchmark_report.paths_figure(records, "plan_car", problem, planners,
+                                            objective=objective)
+        titles = {ax.get_title().split(":")[0]: ax.get_title() for ax in fig.axes}
+        assert {p for p, t in titles.items() if note in t} == noted, titles
 
 
 def test_an_attitude_figure_labels_its_axes_and_gives_no_position_error():

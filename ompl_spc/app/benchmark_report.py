@@ -280,16 +280,18 @@ def plots(records, planners, problems, out: Path, database=None) -> list[str]:
                             out / "planners.png", dpi=100)]
     name, problem = _showcase(records, problems)
     if name is not None:
-        written.append(figures.save(paths_figure(records, name, problem, planners),
-                                    out / f"paths-{name}.png", dpi=100))
+        objective = campaign_objective(database) if database is not None else None
+        figure = paths_figure(records, name, problem, planners, among=len(problems),
+                              objective=objective)
+        written.append(figures.save(figure, out / f"paths-{name}.png", dpi=100))
     return [Path(w).name for w in written]
 
 
 def planners_figure(records, planners, problems, database=None):
     """Panels over the planners: verified-exact rate, time to exact, final error, and the
     duration and length of the verified exact paths; then the median best cost against
-    time when ``database`` has progress rows.  A planner with nothing to show in a box
-    plot gets "n/a" in its place."""
+    time when ``database`` has progress rows (else that panel is hidden: no empty box).  A
+    planner with nothing to show in a box plot gets "n/a" in its place."""
     plt = figures.pyplot()
     samples = planner_samples(records, planners)
     summaries = summarize(records, planners, samples)
@@ -334,12 +336,15 @@ def _progress_panel(ax, database, names):
     """Median best cost over the runs of each planner against time, from the progress
     table (OMPL's schema: ``time``, ``best_cost``; NULL before a first solution).  A run
     counts as inf before its first solution and keeps its last cost after it ends (a run
-    that returned early is not dropped from the median), so each curve only falls."""
+    that returned early is not dropped from the median), so each curve only falls.  Without
+    rows (a campaign without ``--optimize``) the panel is hidden."""
     rows = progress_rows(database) if database is not None else []
+    if not any(planner in names for planner, *_ in rows):
+        ax.set_visible(False)
+        return
     ax.set_title("best cost against time (median of runs)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("best cost (the objective's)")
-    shown = False
     for k, name in enumerate(names):
         runs = {}
         for planner, run, t, c in rows:
@@ -356,11 +361,7 @@ def _progress_panel(ax, database, names):
         median = np.median(costs, axis=0)
         finite = np.isfinite(median)
         ax.step(times[finite], median[finite], where="post", color=f"C{k}", label=name)
-        shown = True
-    if shown:
-        ax.legend(fontsize=8)
-    else:
-        figures.mark_empty(ax, "no progress rows\n(benchmark --optimize)")
+    ax.legend(fontsize=8)
 
 
 def progress_rows(database) -> list[tuple]:
@@ -380,6 +381,29 @@ def progress_rows(database) -> list[tuple]:
                 if name.search(settings)]
 
 
+def campaign_objective(database) -> str | None:
+    """The optimisation objective the campaign's runs had ("duration", "length"), None
+    without one: each planner's common property ``optimization_objective``."""
+    import re
+    import sqlite3
+
+    with sqlite3.connect(database) as db:
+        settings = [row[0] for row in db.execute("select settings from plannerConfigs")]
+    found = {m.group(1) for text in settings
+             for m in [re.search(r"optimization_objective = (\S+)", text)] if m}
+    found.discard("None")
+    return min(found) if found else None
+
+
+def simplifies(planner) -> bool:
+    """True for our planners, which shorten their exact path only under an objective
+    (RRT-Correct's and the ``+spc`` ones); OMPL's own ignore it."""
+    from ..bridge.planners import SETTABLE
+
+    base = str(planner).split(":")[0]
+    return base in SETTABLE or base.endswith("+spc")
+
+
 def _boxes(ax, samples, names):
     """A box per planner; "n/a" where a planner has no sample (no y scale when none has)."""
     ax.boxplot([s if len(s) else [np.nan] for s in samples], tick_labels=names)
@@ -395,7 +419,7 @@ def _tolerance(problem):
 
 
 def _showcase(records, problems):
-    """The problem most planners solved exactly (the first on ties)."""
+    """The problem with the most verified exact runs (the first on ties)."""
     best, score = (None, None), -1
     for name, problem in problems:
         exact = sum(r.verified_exact for r in records if r.problem_name == name)
@@ -404,11 +428,13 @@ def _showcase(records, problems):
     return best
 
 
-def paths_figure(records, name, problem_json, planners):
+def paths_figure(records, name, problem_json, planners, among=1, objective=None):
     """Problem ``name`` once per planner, on the same extent (scene, bounds, every obstacle):
     the planner's best path of its runs (the shortest verified exact one, else the smallest
     final error), with the first exact path of an anytime run dashed, or "no path"; no
-    path hides another."""
+    path hides another.  The title says why this problem when it is one of ``among``
+    (``_showcase``), and without an ``objective`` our planners' panels say their paths
+    were not simplified (a long detour is then no fault of the figure's)."""
     from ..bridge.problem import load_problem
     from ..formats import parse_trajectory
 
@@ -447,13 +473,17 @@ def paths_figure(records, name, problem_json, planners):
             verdict = "exact" if exact else f"error {record.final_error:.2g}"
             if exact and record.path_duration is not None:
                 verdict += f", {record.path_duration:.1f} s"
+            if objective is None and simplifies(planner):
+                verdict += "\nnot simplified (run with --optimize)"
         else:
             figures.mark_empty(ax, "no path")
             verdict = "no path"
         figures.mark_start_goal(ax, problem.start[0].translation, problem.goal.position)
         ax.set_title(f"{planner}: {verdict}", fontsize=10)
     figures.figure_legend(fig, columns=7)
-    fig.suptitle(f"{name}: each planner's best path", fontsize=11)
+    which = f", of {among} problems the one with the most verified exact runs" \
+        if among > 1 else ""
+    fig.suptitle(f"{name}{which}: each planner's best path", fontsize=11)
     return fig
 
 
