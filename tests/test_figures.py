@@ -184,6 +184,21 @@ def test_our_planners_paths_say_when_they_were_not_simplified(car_path):
         assert {p for p, t in titles.items() if note in t} == noted, titles
 
 
+def test_the_objective_is_read_from_the_planners_common_properties(tmp_path):
+    import sqlite3
+
+    def database(objective):
+        path = tmp_path / f"{objective}.db"
+        with sqlite3.connect(path) as db:
+            db.execute("create table plannerConfigs (id integer, name text, settings text)")
+            db.execute("insert into plannerConfigs values (1, 'x', ?)",
+                       (f"ompl_spc_planner = rrt+spc\noptimization_objective = {objective}",))
+        return path
+
+    assert benchmark_report.campaign_objective(database("None")) is None
+    assert benchmark_report.campaign_objective(database("length")) == "length"
+
+
 def test_an_attitude_figure_labels_its_axes_and_gives_no_position_error():
     import sys
 
