@@ -29,8 +29,19 @@ class Solution:
     distance: float
 
 
+SMALL = 6  # up to this many factors, plain floats beat NumPy's per-call overhead
+
+
 def _step_to_bounds(c, step, low, high):
     """Largest fraction (<= 1) of ``step`` that keeps c strictly inside (low, high)."""
+    if len(c) <= SMALL:
+        alpha = 1.0
+        for ci, si, lo, hi in zip(c.tolist(), step.tolist(), low.tolist(), high.tolist()):
+            if si < 0:
+                alpha = min(alpha, BOUND_MARGIN * (lo - ci) / si)
+            elif si > 0:
+                alpha = min(alpha, BOUND_MARGIN * (hi - ci) / si)
+        return alpha
     down, up = step < 0, step > 0
     return min(1.0, float(np.min(BOUND_MARGIN * (low - c)[down] / step[down], initial=np.inf)),
                float(np.min(BOUND_MARGIN * (high - c)[up] / step[up], initial=np.inf)))
@@ -39,6 +50,15 @@ def _step_to_bounds(c, step, low, high):
 def _gauss_newton_step(jac, r):
     """Newton's step when ``jac`` is square and regular (a plain solve, the usual case), else
     the minimum-norm least-squares step."""
+    if jac.shape == (3, 3):  # SE(2)'s usual case: Cramer's rule, no LAPACK call
+        (a, b, c), (d, e, f), (g, h, i) = jac.tolist()
+        co = (e * i - f * h, f * g - d * i, d * h - e * g)  # cofactors of the first row
+        det = a * co[0] + b * co[1] + c * co[2]
+        if det != 0.0 and np.isfinite(det):
+            x, y, z = (-v for v in r.tolist())
+            return np.array([x * co[0] + y * (c * h - b * i) + z * (b * f - c * e),
+                             x * co[1] + y * (a * i - c * g) + z * (c * d - a * f),
+                             x * co[2] + y * (b * g - a * h) + z * (a * e - b * d)]) / det
     if jac.shape[0] == jac.shape[1]:
         try:
             return np.linalg.solve(jac, -r)
