@@ -51,6 +51,11 @@ class Limits:
                           in intervals.items()}
         self._base = _bounds(self.intervals, base)
         self._controls = _bounds(self.intervals, controls)
+        low, high = self._controls  # reciprocals for min_stretch (0: that side never binds)
+        with np.errstate(divide="ignore"):
+            self._inv_low = np.where(low < 0, 1.0 / low, 0.0)
+            self._inv_high = np.where(high > 0, 1.0 / high, 0.0)
+        self._zero_high = bool(np.any(high == 0))
 
     def __getitem__(self, name):
         return self.intervals[name]
@@ -70,12 +75,11 @@ class Limits:
 
     def min_stretch(self, controls):
         """Smallest admissible stretch factor per piece: controls / c must stay in limits."""
-        low, high = self._controls
         controls = np.asarray(controls, dtype=float)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            need = np.where(controls > 0, controls / high, np.where(controls < 0, controls / low,
-                                                                     0.0))
-        return np.max(np.nan_to_num(need, nan=np.inf, posinf=np.inf), axis=-1, initial=0.0)
+        need = np.maximum(controls * self._inv_high, controls * self._inv_low)
+        if self._zero_high:  # a positive control over a zero limit: no stretch brings it back
+            need = np.where((controls > 0) & (self._controls[1] == 0), np.inf, need)
+        return np.max(need, axis=-1, initial=0.0)
 
 
 class SymmetricSystem:
