@@ -50,9 +50,11 @@ def _distinct_rows(picks, m):
     """Rows of distinct entries, each row once (by an integer code per row: np.unique with
     axis=0 costs ten times more)."""
     picks = picks[np.all(np.diff(picks, axis=1) > 0, axis=1)]
-    if float(m) ** picks.shape[1] >= 2.0**62:  # codes would overflow: keep the rare repeats
-        return picks
-    _, first = np.unique(picks @ (m ** np.arange(picks.shape[1])), return_index=True)
+    if len(picks) < 2 or float(m) ** picks.shape[1] >= 2.0**62:  # nothing to repeat, or
+        return picks  # codes would overflow: keep the rare repeats
+    codes = picks @ (m ** np.arange(picks.shape[1]))
+    order = np.argsort(codes, kind="stable")  # np.unique's first occurrences, without its
+    first = order[np.concatenate([[True], codes[order[1:]] != codes[order[:-1]]])]  # overhead
     return picks[np.sort(first)]
 
 
