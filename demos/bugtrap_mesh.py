@@ -21,7 +21,7 @@ from ompl_spc.app import figures
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "meshes" / \
     "bugtrap_dynamic_car.cfg"
 SEED = 1
-TIME = 300.0  # a safety net: RRT-Correct returns at its first exact path
+ITERATIONS, TIME = 300, 600.0  # the work bound (seed 1 needs 39); the time is a safety net
 
 
 def main(output="bugtrap_mesh.png"):
@@ -29,9 +29,10 @@ def main(output="bugtrap_mesh.png"):
     ou.setLogLevel(ou.LogLevel.LOG_WARN)
     problem = ompl_spc.load_problem(EXAMPLE)
     ss = problem.simple_setup()
-    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation())
+    planner = ompl_spc.RRTCorrect(ss.getSpaceInformation(), max_iterations=ITERATIONS)
     ss.setPlanner(planner)
-    print("RRT-Correct: a dynamic car out of a bug trap (meshes) ...")
+    print(f"RRT-Correct: a dynamic car out of a bug trap (meshes), up to {ITERATIONS} "
+          "iterations ...")
     ss.solve(TIME)
     path = ompl_spc.path_to_trajectory(problem.system, ss.getSolutionPath())
     check = problem.check(path)  # re-integrated and collision-checked, not OMPL's word

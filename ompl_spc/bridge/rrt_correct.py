@@ -283,7 +283,7 @@ class RRTCorrect(ob.Planner):
         self.stage_times = {"extend": 0.0, "correct": 0.0}
         self.improvements = []  # (seconds into solve, best cost) of each one (anytime)
         self.first_exact = None  # the first exact path of the anytime search
-        self._reach_generator = self._generator(REACH_STREAM)  # reach_base's guesses
+        self._reach_generator = None  # reach_base's guesses: drawn at first use (_reach_rng)
 
     def setup(self):
         """Builds the Extend library once."""
@@ -358,6 +358,15 @@ class RRTCorrect(ob.Planner):
         if objective is None:
             return None
         return Anytime(self, pdef, objective, target, tolerance)
+
+    @property
+    def _reach_rng(self):
+        """The random numbers of ``reach_base``'s guesses, made at their first use: without
+        ``seed`` each generator draws from OMPL's RNG, so one made in ``clear`` (called by
+        the constructor) would shift every later stream, the library's and the tree's."""
+        if self._reach_generator is None:
+            self._reach_generator = self._generator(REACH_STREAM)
+        return self._reach_generator
 
     def _generator(self, stream):
         """A numpy Generator from ``seed`` (one stream per use) or from OMPL's RNG."""
@@ -466,7 +475,7 @@ class RRTCorrect(ob.Planner):
                                     lib.controls[choice], lib.durations[choice])
             if end_goal is not None and end_goal.fixes_base and system.m:
                 reach = reach_base(system, new.final_base, end_goal.base_from(new.final_base),
-                                   self._reach_generator, lib.unit)
+                                   self._reach_rng, lib.unit)
                 if reach is None:
                     continue
                 new = Trajectory.create(system, path.final_fibre, path.final_base,
