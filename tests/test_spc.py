@@ -153,6 +153,23 @@ def test_invalid_method_is_rejected():
         SolverOptions(method="magic")
 
 
+@pytest.mark.parametrize("name", ["car", "segway", "needle"])
+def test_base_curve_check_accepts_stretches_and_catches_small_changes(name):
+    trajectory, _ = make_problem(name, 3)
+    stretched = trajectory.stretched(np.array([1, 4, 7]), np.array([0.7, 1.3, 2.0]))
+    assert same_base_curve(trajectory, stretched.reintegrated())
+    for piece, delta in ((0, 1e-6), (5, 3e-7), (11, -1e-6)):  # just above the 1e-7 tolerance
+        controls = trajectory.controls.copy()
+        controls[piece, 0] += delta / trajectory.durations[piece]
+        changed = Trajectory.create(trajectory.system, trajectory.start_fibre,
+                                    trajectory.start_base, controls, trajectory.durations)
+        assert not same_base_curve(trajectory, changed), piece
+    moved = Trajectory.create(trajectory.system, trajectory.start_fibre,
+                              trajectory.start_base + 1e-6, trajectory.controls,
+                              trajectory.durations)
+    assert not same_base_curve(trajectory, moved)
+
+
 def test_rank_selections_with_few_or_no_draws():
     trajectory, goal = make_problem("car", 5, pieces=40)
     columns = candidate_columns(trajectory, GoalResidual(trajectory.group, goal))

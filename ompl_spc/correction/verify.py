@@ -95,6 +95,11 @@ def _base_within_limits(source: Trajectory, fresh: Trajectory) -> bool:
 
 def same_base_curve(original: Trajectory, output: Trajectory, tol=1e-7) -> bool:
     """True if ``output`` traces the base-space polyline of ``original`` in order (eq. 7)."""
+    zin, zout = original.base_knots, output.base_knots
+    if zin.shape == zout.shape and np.max(np.abs(zin - zout), initial=0.0) <= tol / (
+            2 * len(zin) + 1):  # knot by knot the same polyline (a stretch's usual output):
+        return True  # so close that the arclength comparison below would accept it too
+
     def arclength(traj):
         knots = traj.base_knots
         return knots, np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0),
