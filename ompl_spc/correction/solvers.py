@@ -30,6 +30,7 @@ class Solution:
 
 
 SMALL = 6  # up to this many factors, plain floats beat NumPy's per-call overhead
+GRAM_FLOOR = 1e-4  # two columns' squared sine above which the 2-column normal equations are exact
 
 
 def _step_to_bounds(c, step, low, high):
@@ -49,7 +50,7 @@ def _step_to_bounds(c, step, low, high):
 
 def _gauss_newton_step(jac, r):
     """Newton's step when ``jac`` is square and regular (a plain solve, the usual case), else
-    the minimum-norm least-squares step."""
+    the minimum-norm least-squares step; SE(2)'s 3 x 3 and 3 x 2 cases in closed form."""
     if jac.shape == (3, 3):  # SE(2)'s usual case: Cramer's rule, no LAPACK call
         (a, b, c), (d, e, f), (g, h, i) = jac.tolist()
         co = (e * i - f * h, f * g - d * i, d * h - e * g)  # cofactors of the first row
@@ -59,6 +60,16 @@ def _gauss_newton_step(jac, r):
             return np.array([x * co[0] + y * (c * h - b * i) + z * (b * f - c * e),
                              x * co[1] + y * (a * i - c * g) + z * (c * d - a * f),
                              x * co[2] + y * (b * g - a * h) + z * (a * e - b * d)]) / det
+    if jac.shape[1] == 2 and jac.shape[0] <= SMALL:  # one of SE(2)'s factors held at a bound
+        a, b = jac.T.tolist()
+        aa = sum(x * x for x in a)
+        bb = sum(x * x for x in b)
+        ab = sum(x * y for x, y in zip(a, b))
+        gram = aa * bb - ab * ab
+        if gram > GRAM_FLOOR * aa * bb:  # columns far from parallel: the normal equations
+            ar = sum(x * y for x, y in zip(a, r.tolist()))  # lose nothing to squaring
+            br = sum(x * y for x, y in zip(b, r.tolist()))
+            return np.array([ab * br - bb * ar, ab * ar - aa * br]) / gram
     if jac.shape[0] == jac.shape[1]:
         try:
             return np.linalg.solve(jac, -r)
@@ -76,8 +87,9 @@ def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, m
     ``give_up`` it stops once three iterations cut the distance by less than 10 %.
     """
     c = np.ones(len(model.indices)) if c0 is None else np.array(c0, dtype=float)
-    low = np.broadcast_to(low, c.shape)
-    high = np.broadcast_to(high, c.shape)
+    low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+    if low.shape != c.shape or high.shape != c.shape:
+        low, high = np.broadcast_to(low, c.shape), np.broadcast_to(high, c.shape)
     final, body = model.final_and_jacobian(c)
     r = residual.residual(final)
     dist = distance(r)
@@ -93,7 +105,7 @@ def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, m
         free = (c > low * (1 + AT_BOUND)) & (c < high * (1 - AT_BOUND))
         step = np.zeros_like(c)
         step[free] = _gauss_newton_step(jac[:, free], r)
-        norm = np.max(np.abs(step), initial=0.0)
+        norm = max(map(abs, step.tolist()), default=0.0)
         if norm == 0.0:
             break
         if norm > TRUST_RADIUS:
