@@ -40,10 +40,21 @@ def rank_selections(columns, candidates, dim, draws, rng):
     picks = _distinct_rows(np.sort(picks, axis=1), m)
     mats = np.moveaxis(columns[:, candidates[picks]], 0, 1)  # (draws, rows, dim)
     with np.errstate(all="ignore"):
-        scores = np.abs(np.linalg.det(mats)) / np.prod(np.linalg.norm(mats, axis=1), axis=-1)
+        scores = np.abs(_det(mats)) / np.prod(np.linalg.norm(mats, axis=1), axis=-1)
     scores = np.where(np.isfinite(scores), scores, 0.0)
     order = np.argsort(-scores, kind="stable")
     return candidates[picks[order]], scores[order]
+
+
+def _det(mats):
+    """Determinants of a batch of square matrices; 3 x 3 (SE(2)) by the triple product,
+    without LAPACK's per-matrix LU."""
+    if mats.shape[-2:] != (3, 3):
+        return np.linalg.det(mats)
+    a, b, c = mats[..., 0], mats[..., 1], mats[..., 2]  # columns
+    return (a[..., 0] * (b[..., 1] * c[..., 2] - b[..., 2] * c[..., 1])
+            + a[..., 1] * (b[..., 2] * c[..., 0] - b[..., 0] * c[..., 2])
+            + a[..., 2] * (b[..., 0] * c[..., 1] - b[..., 1] * c[..., 0]))
 
 
 def _distinct_rows(picks, m):
