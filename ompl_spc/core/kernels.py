@@ -28,17 +28,25 @@ COMPILED = ("SE3", "SO3")  # groups this kernel integrates
 _compiled = None  # the compiled ``magnus_se3``, False when it cannot be had
 
 
+def compiler():
+    """numba's ``njit`` as every kernel here is compiled (cached beside this file, no GIL),
+    or None: no numba, or ``OMPL_SPC_NUMBA=0``."""
+    if os.environ.get("OMPL_SPC_NUMBA", "1") == "0":
+        return None
+    try:
+        from numba import njit
+    except ImportError:
+        return None
+    return njit(cache=True, nogil=True)
+
+
 def compiled_magnus():
     """The compiled ``magnus_se3`` kernel, or None (no numba, or ``OMPL_SPC_NUMBA=0``)."""
     global _compiled
     if _compiled is None:
         _compiled = False
-        if os.environ.get("OMPL_SPC_NUMBA", "1") != "0":
-            try:
-                from numba import njit
-            except ImportError:
-                return None
-            compile_ = njit(cache=True, nogil=True)
+        compile_ = compiler()
+        if compile_ is not None:
             # the kernel calls its helpers by their global names: compile those first
             globals().update(_bracket=compile_(bracket), _omega=compile_(omega))
             _compiled = compile_(magnus_se3)
@@ -198,9 +206,7 @@ def compiled_flow(name):
         magnus = compiled_magnus()  # None without numba
         if magnus is None:
             return None
-        from numba import njit
-
-        compile_ = njit(cache=True, nogil=True)
+        compile_ = compiler()
         if name == "planar":
             globals()["_planar_rates"] = compile_(planar_rates)
             _flows[name] = compile_(planar_flow)
@@ -336,9 +342,7 @@ def compiled_chain():
         magnus = compiled_magnus()
         if magnus is None:
             return None
-        from numba import njit
-
-        compile_ = njit(cache=True, nogil=True)
+        compile_ = compiler()
         globals().update(_magnus=magnus, _product=compile_(product))
         _flows["chain"] = compile_(se3_chain)
         gaps = np.broadcast_to(np.eye(4), (2, 4, 4)).copy()

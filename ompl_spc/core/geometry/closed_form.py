@@ -12,6 +12,7 @@ import os
 
 import numpy as np
 
+from ..kernels import compiler
 from .shapes import Shape
 
 _CORNERS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -172,11 +173,9 @@ def _compiled():
         return None
     if _kernel is None:
         _kernel = False
-        try:
-            from numba import njit
-        except ImportError:
+        compile_ = compiler()
+        if compile_ is None:
             return None
-        compile_ = njit(cache=True, nogil=True)
         globals().update(_outside_2d=compile_(_outside_py), _box_box=compile_(_box_box_py))
         _kernel = compile_(planar_nearest)
     return _kernel or None
