@@ -51,10 +51,9 @@ class Limits:
                           in intervals.items()}
         self._base = _bounds(self.intervals, base)
         self._controls = _bounds(self.intervals, controls)
-        low, high = self._controls  # reciprocals for min_stretch (0: that side never binds)
-        with np.errstate(divide="ignore"):
-            self._inv_low = np.where(low < 0, 1.0 / low, 0.0)
-            self._inv_high = np.where(high > 0, 1.0 / high, 0.0)
+        low, high = self._controls  # divisors for min_stretch (infinite: that side never binds)
+        self._low_divisor = np.where(low < 0, low, -np.inf)
+        self._high_divisor = np.where(high > 0, high, np.inf)
         self._zero_high = bool(np.any(high == 0))
 
     def __getitem__(self, name):
@@ -76,7 +75,7 @@ class Limits:
     def min_stretch(self, controls):
         """Smallest admissible stretch factor per piece: controls / c must stay in limits."""
         controls = np.asarray(controls, dtype=float)
-        need = np.maximum(controls * self._inv_high, controls * self._inv_low)
+        need = np.maximum(controls / self._high_divisor, controls / self._low_divisor)
         if self._zero_high:  # a positive control over a zero limit: no stretch brings it back
             need = np.where((controls > 0) & (self._controls[1] == 0), np.inf, need)
         return np.max(need, axis=-1, initial=0.0)

@@ -60,7 +60,7 @@ def _gauss_newton_step(jac, r):
             return np.array([x * co[0] + y * (c * h - b * i) + z * (b * f - c * e),
                              x * co[1] + y * (a * i - c * g) + z * (c * d - a * f),
                              x * co[2] + y * (b * g - a * h) + z * (a * e - b * d)]) / det
-    if jac.shape[1] == 2 and jac.shape[0] <= SMALL:  # one of SE(2)'s factors held at a bound
+    if jac.shape == (3, 2):  # one of SE(2)'s three factors held at its bound
         a, b = jac.T.tolist()
         aa = sum(x * x for x in a)
         bb = sum(x * x for x in b)
