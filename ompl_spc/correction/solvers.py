@@ -48,10 +48,11 @@ def _step_to_bounds(c, step, low, high):
                float(np.min(BOUND_MARGIN * (high - c)[up] / step[up], initial=np.inf)))
 
 
-def _gauss_newton_step(jac, r):
+def _gauss_newton_step(jac, r, closed_form=True):
     """Newton's step when ``jac`` is square and regular (a plain solve, the usual case), else
-    the minimum-norm least-squares step; SE(2)'s 3 x 3 and 3 x 2 cases in closed form."""
-    if jac.shape == (3, 3):  # SE(2)'s usual case: Cramer's rule, no LAPACK call
+    the minimum-norm least-squares step; with ``closed_form`` (SE(2)) 3 x 3 and 3 x 2 in
+    closed form (other groups keep LAPACK's rounding, which their searches amplify)."""
+    if closed_form and jac.shape == (3, 3):  # SE(2)'s usual case: Cramer's rule, no LAPACK call
         (a, b, c), (d, e, f), (g, h, i) = jac.tolist()
         co = (e * i - f * h, f * g - d * i, d * h - e * g)  # cofactors of the first row
         det = a * co[0] + b * co[1] + c * co[2]
@@ -60,7 +61,7 @@ def _gauss_newton_step(jac, r):
             return np.array([x * co[0] + y * (c * h - b * i) + z * (b * f - c * e),
                              x * co[1] + y * (a * i - c * g) + z * (c * d - a * f),
                              x * co[2] + y * (b * g - a * h) + z * (a * e - b * d)]) / det
-    if jac.shape == (3, 2):  # one of SE(2)'s three factors held at its bound
+    if closed_form and jac.shape == (3, 2):  # one of SE(2)'s three factors held at its bound
         a, b = jac.T.tolist()
         aa = sum(x * x for x in a)
         bb = sum(x * x for x in b)
@@ -90,6 +91,7 @@ def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, m
     low, high = np.asarray(low, dtype=float), np.asarray(high, dtype=float)
     if low.shape != c.shape or high.shape != c.shape:
         low, high = np.broadcast_to(low, c.shape), np.broadcast_to(high, c.shape)
+    closed_form = model.group.dim == 3
     final, body = model.final_and_jacobian(c)
     r = residual.residual(final)
     dist = distance(r)
@@ -104,7 +106,7 @@ def solve_newton(model: StretchModel, residual: GoalResidual, low, high, stop, m
         jac = residual.jacobian(final, body, r)
         free = (c > low * (1 + AT_BOUND)) & (c < high * (1 - AT_BOUND))
         step = np.zeros_like(c)
-        step[free] = _gauss_newton_step(jac[:, free], r)
+        step[free] = _gauss_newton_step(jac[:, free], r, closed_form)
         norm = max(map(abs, step.tolist()), default=0.0)
         if norm == 0.0:
             break
