@@ -219,8 +219,8 @@ def test_anytime_rrt_correct_improves_with_more_iterations():
     assert longer.duration <= short.duration < first.duration
 
 
-def test_readme_example_simplifies_and_searches_on():
-    readme = (ROOT / "README.md").read_text()
+def test_guide_example_simplifies_and_searches_on():
+    readme = (ROOT / "docs" / "guide.md").read_text()
     (code,) = [b.split("```")[0] for b in readme.split("```python\n")[1:]
                if "corrector.simplify(" in b]
     proc = python("-c", code, cwd=ROOT)
