@@ -195,13 +195,28 @@ def interrupt(args, cwd, cpu, signum=signal.SIGINT):
         return proc.returncode, out.read(), err.read(), waited
 
 
+def cpu_of(args, cwd):
+    """CPU time (s) that ``ompl-spc ARGS`` uses to run to its end, measured on its second
+    run (the first compiles numba's kernels into their cache): the work a signal must wait
+    for, counted on this machine whatever its speed or load."""
+    for _ in range(2):
+        before = os.times()
+        subprocess.run(cli_argv(*args), cwd=cwd, capture_output=True, timeout=TIMEOUT)
+        after = os.times()
+    return (after.children_user - before.children_user
+            + after.children_system - before.children_system)
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_interrupted_plan_writes_its_best_path(tmp_path, signum):
     problem = tmp_path / "closed.json"
     problem.write_text(json.dumps(closed_goal_problem()))
     out_file = tmp_path / "plan.json"
+    # the signal after start-up and more than a second of planning
+    short = cpu_of(["plan", problem, "--time", "1", "-o", tmp_path / "short.json"], tmp_path)
+    (tmp_path / "short.json").unlink()
     code, _, err, waited = interrupt(["plan", problem, "--time", "60", "-o", out_file],
-                                     tmp_path, cpu=3.0, signum=signum)
+                                     tmp_path, cpu=short + 1.0, signum=signum)
     assert_clean_error(code, err, expected=130, mentions=["interrupted"])
     assert waited < STOPS_WITHIN
     result = json.loads(out_file.read_text())
@@ -212,17 +227,24 @@ def test_interrupted_plan_writes_its_best_path(tmp_path, signum):
 
 
 def test_interrupted_batch_keeps_finished_lines(tmp_path):
+    """The signal comes after 1.5 times the work of a two-line batch (start-up, the check
+    of every line, two corrections), long before the 100th line."""
     lines = (EXAMPLES / "correct_obstacles.jsonl").read_text().splitlines()
+    two = tmp_path / "two.jsonl"
+    two.write_text("\n".join(lines[:2]) + "\n")
+    two_lines = cpu_of(["correct", two, "-o", tmp_path / "two_out.jsonl"], tmp_path)
     batch = tmp_path / "many.jsonl"
-    batch.write_text("\n".join(lines * 20) + "\n")
+    batch.write_text("\n".join(lines * 5) + "\n")
     out_file = tmp_path / "out.jsonl"
-    code, _, err, waited = interrupt(["correct", batch, "-o", out_file], tmp_path, cpu=3.0)
+    code, _, err, waited = interrupt(["correct", batch, "-o", out_file], tmp_path,
+                                     cpu=1.5 * two_lines)
     assert_clean_error(code, err, expected=130, mentions=["interrupted"])
     assert waited < STOPS_WITHIN
     done = [json.loads(line) for line in out_file.read_text().splitlines()]
-    assert 0 < len(done) < len(lines) * 20
+    assert 0 < len(done) < len(lines) * 5
     assert all("success" in r for r in done)
-    assert {p.name for p in tmp_path.iterdir()} == {"many.jsonl", "out.jsonl"}
+    assert {p.name for p in tmp_path.iterdir()} == {"two.jsonl", "two_out.jsonl",
+                                                     "many.jsonl", "out.jsonl"}
 
 
 def test_interrupted_benchmark_keeps_finished_runs(tmp_path):
@@ -241,10 +263,13 @@ def test_interrupted_benchmark_keeps_finished_runs(tmp_path):
 
 def test_interrupted_track_writes_the_run_so_far(tmp_path):
     out_file = tmp_path / "track.json"
-    # --period 0.1: about 130 correction cycles, several times the work done by the signal
-    # (start-up and a few cycles) even on a machine much faster than this one
+    # the signal after the work of a whole run at period 1 s (start-up and about 13 cycles);
+    # at period 0.1 s the run has about 130 cycles, several times that work
+    coarse = cpu_of(["track", EXAMPLES / "track_needle.json", "--period", "1.0", "-o",
+                     tmp_path / "coarse.json"], tmp_path)
+    (tmp_path / "coarse.json").unlink()
     code, _, err, waited = interrupt(["track", EXAMPLES / "track_needle.json", "--period", "0.1",
-                                      "-o", out_file], tmp_path, cpu=2.5)
+                                      "-o", out_file], tmp_path, cpu=coarse)
     assert_clean_error(code, err, expected=130, mentions=["interrupted"])
     assert waited < STOPS_WITHIN
     result = json.loads(out_file.read_text())

@@ -398,8 +398,9 @@ def _run_parsed(args, handler, records, is_lines):
     if results and (is_lines or status != EXIT_BAD_INPUT):
         write_json_records(results, is_lines, args.output)
     if INTERRUPT.requested:
+        written = "results written" if results else "nothing written"
         print(f"ompl-spc: interrupted after {len(results)} of {len(records)} problems; "
-              "results written", file=sys.stderr)
+              f"{written}", file=sys.stderr)
         return EXIT_INTERRUPTED
     if unsolved:
         first = "first: " if len(unsolved) > 1 else ""
