@@ -172,7 +172,7 @@ def run_task(task: Task) -> RunRecord:
     for name, kind, value in _experiment_properties(problem):
         bench.addExperimentParameter(name, kind, value)
     seen = []
-    bench.setPostRunEvent(lambda p, _: seen.append(_after_run(p, problem, si)))
+    bench.setPostRunEvent(lambda p, _: seen.append(_after_run(p, problem)))
     request = ot.Request(task.time_limit, MAX_MEMORY_MB, 1)
     request.displayProgress = False
     request.saveConsoleOutput = False
@@ -256,26 +256,18 @@ class RunFindings(NamedTuple):
     work: PlannerWork
 
 
-def _after_run(planner, problem, si) -> RunFindings:
+def _after_run(planner, problem) -> RunFindings:
     """Our check of the run's path and the tree statistics of our planners."""
-    from ompl import base as ob
-
-    from ..bridge.corrector import PlannerThenSPC
-    from ..bridge.rrt_correct import RRTCorrect
     from ..bridge.spaces import path_to_trajectory
     from ..formats import trajectory_json
     from ..formats.problems import path_costs
 
     work = PlannerWork()
-    if isinstance(planner, RRTCorrect):  # and RRTCorrectBi: its counters add the backward tree
+    if hasattr(planner, "statistics"):  # ours (OMPL's own planners have no counters here)
         stats, first = planner.statistics(), planner.first_exact
         work = PlannerWork(stats["corrections"], stats["nodes"] + stats.get("backward_nodes", 0),
                            list(planner.improvements),
                            None if first is None else trajectory_json(first))
-    elif isinstance(planner, PlannerThenSPC):
-        data = ob.PlannerData(si)
-        planner.inner.getPlannerData(data)
-        work = PlannerWork(planner.spc_calls, data.numVertices(), list(planner.improvements))
     pdef = planner.getProblemDefinition()
     if not pdef.hasSolution():
         return RunFindings(None, False, work)

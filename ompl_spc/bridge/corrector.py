@@ -189,6 +189,20 @@ class PlannerThenSPC(ob.Planner):
                 "tolerance": self.tolerance, "spc_method": self.options.solver.method,
                 "spc_iterations": self.max_iterations}
 
+    def statistics(self) -> dict:
+        """The run's counters by name (what ``benchmark`` records; kept until ``clear``):
+        the inner planner's vertices, the corrections, whether one was verified."""
+        data = ob.PlannerData(self.getSpaceInformation())
+        self.inner.getPlannerData(data)
+        return {"nodes": data.numVertices(), "corrections": self.spc_calls,
+                "corrected": self.corrected, "improvements": len(self.improvements)}
+
+    @property
+    def first_exact(self) -> Trajectory | None:
+        """No anytime search of its own: the exact path is the first (None: see the
+        solution path)."""
+        return None
+
     def clear(self):
         super().clear()
         self.inner.clear()

@@ -289,16 +289,18 @@ class RRTCorrect(ob.Planner):
         """Builds the Extend library once."""
         super().setup()
         if self.library is None:
-            rng = self._generator(LIBRARY_STREAM)
-            if self.system.general:
-                self.library = GeneralLibrary.build(self.system, rng, GENERAL_PATHS
-                                                    * self.library_paths,
-                                                    self.library_pieces, self.piece_duration,
-                                                    self.sampling_extent)
-            else:
-                self.library = Library.build(self.system, rng, self.library_grid,
-                                             self.library_paths, self.library_pieces,
-                                             self.piece_duration)
+            self.library = self._build_library(LIBRARY_STREAM, Library)
+
+    def _build_library(self, stream, paper_form):
+        """An Extend library drawn from ``stream``: the general form's, or ``paper_form``'s
+        (``Library`` forward, ``BackwardLibrary`` backward) for section-5 systems."""
+        rng = self._generator(stream)
+        if self.system.general:
+            return GeneralLibrary.build(self.system, rng, GENERAL_PATHS * self.library_paths,
+                                        self.library_pieces, self.piece_duration,
+                                        self.sampling_extent)
+        return paper_form.build(self.system, rng, self.library_grid, self.library_paths,
+                                self.library_pieces, self.piece_duration)
 
     def solve(self, ptc):
         system = self.system

@@ -31,11 +31,9 @@ from ..core.base_control import transition
 from ..core.goal import Goal
 from ..core.trajectory import Trajectory
 from ..correction.budget import DEFAULT_ITERATIONS
-from .general_extend import GeneralLibrary
 from .rrt_correct import (
     BACKWARD_STREAM,
     EXTENSION_TRIES,
-    GENERAL_PATHS,
     TREE_STREAM,
     RRTCorrect,
     _goal_of,
@@ -165,15 +163,7 @@ class RRTCorrectBi(RRTCorrect):
         """Builds both Extend libraries once."""
         super().setup()
         if self.backward_library is None:
-            if self.system.general:
-                self.backward_library = GeneralLibrary.build(
-                    self.system, self._generator(BACKWARD_STREAM),
-                    GENERAL_PATHS * self.library_paths, self.library_pieces, self.piece_duration,
-                    self.sampling_extent)
-            else:
-                self.backward_library = BackwardLibrary.build(
-                    self.system, self._generator(BACKWARD_STREAM), self.library_grid,
-                    self.library_paths, self.library_pieces, self.piece_duration)
+            self.backward_library = self._build_library(BACKWARD_STREAM, BackwardLibrary)
 
     def solve(self, ptc):
         system = self.system

@@ -8,7 +8,6 @@ and a cylinder).  ``tests/test_scene.py`` holds these against FCL and exact geom
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
@@ -153,7 +152,7 @@ def corner_distance(center, rot, half, other_center, other_rot, other_half):
 # (``benchmarks/collision.py`` compares them).
 
 _kernel = None  # the compiled ``planar_nearest``; False when it cannot be had
-_enabled = os.environ.get("OMPL_SPC_NUMBA", "1") != "0"
+_enabled = True  # ``use_compiled``'s switch; ``compiler()`` reads ``OMPL_SPC_NUMBA``
 
 
 def compiled_available() -> bool:
