@@ -6,8 +6,9 @@ system's default disturbances with the same seed, in this process.  Prints per s
 marks of issue 19: the share of runs ending within 5 cm of the goal, the closed- and
 open-loop median final position errors and their ratio, collisions, the median compute
 time of a correction cycle (wall clock, and this process's processor time, which a busy
-machine does not inflate), the replans, and how far the final model estimate is from the
-simulated truth (per parameter: median and worst |estimate - true| over the runs); with
+machine does not inflate), the replans, the closed loop's median final orientation error,
+and how far the final model estimate is from the simulated truth (per parameter: median
+and worst |estimate - true| over the runs); with
 ``--nominal`` also the closed loop without the online estimate (the nominal model in every
 correction, the tracker before issue 19), same seeds, same process.  Then the median cycle
 time against the plan's length.  ``--harder``: instead, the needle on harder scenes (issue
@@ -82,6 +83,7 @@ def runs(system, problems, seeds, nominal=False, pieces=20, family=None, options
             result = track(problem, seed=seed, options=options)
             open_loop = track(problem, seed=seed, options=TrackingOptions(open_loop=True))
             out["closed"].append(result.errors.position)
+            out["angle"].append(result.errors.orientation)
             out["open"].append(open_loop.errors.position)
             out["cycles"] += result.cycle_times
             out["cpu"] += result.cycle_cpu_times
@@ -120,7 +122,8 @@ def main():
     ou.setLogLevel(ou.LogLevel.LOG_WARN)  # replans print OMPL's info lines otherwise
     print(f"{'system':8s} {'runs':>5s} {'<= 5 cm':>8s} {'closed median':>14s} {'p90':>8s} "
           f"{'open median':>12s} {'open/closed':>12s} {'collisions':>11s} "
-          f"{'cycle median':>13s} {'(cpu)':>9s} {'iterations':>11s} {'replans':>8s}")
+          f"{'cycle median':>13s} {'(cpu)':>9s} {'iterations':>11s} {'replans':>8s} "
+          f"{'angle median':>13s}")
     results = {}
     family = harder_needle if args.harder else None
     for system in ["needle"] if args.harder else args.systems:
@@ -132,7 +135,7 @@ def main():
               f"{np.median(opened):10.3f} m {np.median(opened) / np.median(closed):11.1f}x "
               f"{int(r['collisions'].sum()):11d} {1e3 * np.median(r['cycles']):10.1f} ms "
               f"{1e3 * np.median(r['cpu']):6.1f} ms {np.median(r['work']):11.0f} "
-              f"{int(r['replans'].sum()):8d}", flush=True)
+              f"{int(r['replans'].sum()):8d} {np.median(r['angle']):9.3f} rad", flush=True)
     print("\nfinal model estimate against the simulated truth, |estimate - true| over runs")
     for system, r in results.items():
         for key in sorted(k for k in r if k.startswith("model ")):

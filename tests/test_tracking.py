@@ -60,14 +60,17 @@ def test_closed_loop_ends_nearer_the_goal_than_open_loop_and_never_collides(syst
 @pytest.mark.parametrize("system", ["car", "needle"])
 def test_a_cycle_spends_at_most_its_counted_work(system):
     """Each cycle's solver iterations stay within the budget its options name (its goals
-    share the cycle's iterations, each tried with and without the clearance), and some
-    cycles work."""
+    share the cycle's iterations, each tried with and without the clearance; after failed
+    cycles up to ``escalation`` times that), and some cycles work."""
     problem = problem_for(system, 1)
-    options = TrackingOptions(planar_iterations=40, spatial_iterations=20)
-    result = track(problem, seed=1, options=options)
     budget = 40 if system == "car" else 20
-    assert result.cycle_iterations and max(result.cycle_iterations) <= 2 * budget
-    assert sum(result.cycle_iterations) > 0
+    for escalation in (1, 3):
+        options = TrackingOptions(planar_iterations=40, spatial_iterations=20,
+                                  escalation=escalation)
+        result = track(problem, seed=1, options=options)
+        assert result.cycle_iterations
+        assert max(result.cycle_iterations) <= 2 * budget * escalation
+        assert sum(result.cycle_iterations) > 0
 
 
 def test_a_seed_repeats_a_run_exactly():
@@ -126,7 +129,7 @@ def test_track_command_writes_the_contract(tmp_path):
     assert opened["position_error"] > result["position_error"]
 
 
-@pytest.mark.parametrize("field", ["planar_iterations", "spatial_iterations",
+@pytest.mark.parametrize("field", ["planar_iterations", "spatial_iterations", "escalation",
                                    "correction_iterations", "position_horizon"])
 def test_bad_tracking_option_names_the_field(field):
     with pytest.raises(InputError, match=field):

@@ -52,6 +52,9 @@ REPLAN_ITERATIONS = 100  # RRT-Correct tree iterations of a replan: its successf
 PLAN_ITERATIONS = 1000  # of an initial plan from scratch (first exact paths took 3-500)
 REPLAN_GROWTH, REPLAN_SLACK = 2.0, 3.0  # a replan lasts at most 2x the rest of the plan + 3 s
 REPLAN_WORK = 4  # a replan's correction of the reference: this many cycles' iterations
+BLOCKED_WORK = 4  # a replan of a plan that would collide: this many replans' tree iterations
+# (among spheres tangent to 20-40-piece needle plans, 100 iterations failed for seconds
+# on end while the needle drove on into a sphere: benchmarks/tracking.py --harder)
 
 
 @dataclass(frozen=True)
@@ -70,15 +73,20 @@ class TrackingOptions:
     planar_iterations: int = 150  # the car, the segway
     spatial_iterations: int = 60  # the needle: its final errors were no better with more
     # (benchmarks/tracking.py) while its cycles took three times as long
+    escalation: int = 5  # after n failed cycles in a row a cycle may spend (1 + n) times
+    # the iterations, up to this many times (among obstacles close beside a needle plan the
+    # last corrections need more work: benchmarks/tracking.py --harder)
     open_loop: bool = False  # execute the plan without corrections
     gains: tuple = (2.0, 0.5)  # the base loop's (kp, ki)
     margin: float = 0.25  # corrections aim within this fraction of the problem's tolerance
     clearance: float = 0.1  # m corrected paths keep from obstacles, for what comes between
     position_fallback: bool = True  # the position alone when the pose fails
-    position_horizon: float = REPLAN_HORIZON  # s before the plan's end from when it may
-    # (inf: anywhere; among obstacles 0.15-0.3 m beside 20-40-piece needle plans, pose
-    # corrections fail for seconds on end where the position's three segments still
-    # succeed, but the final orientation suffers: benchmarks/tracking.py --harder)
+    position_horizon: float = math.inf  # s before the plan's end from when it may (inf:
+    # anywhere; among obstacles 0.15-0.3 m beside 20-40-piece needle plans pose corrections
+    # fail for seconds on end where the position's three segments still succeed.
+    # benchmarks/tracking.py, 2 s against inf: needle 92 -> 100 % of the runs within 5 cm,
+    # car 96 -> 100 %, --harder 79 -> 88 %; the needle's median final orientation error
+    # 0.079 -> 0.098 rad, the car's 0.007 -> 0.008 rad)
     position_after: int | None = None  # anywhere on the plan after this many failed
     # cycles in a row (None: only within ``position_horizon``)
     estimate: bool = True  # estimate the model online; corrections integrate the estimate
@@ -92,7 +100,7 @@ class TrackingOptions:
         checks.positive(self.replan_time, "replan_time")
         checks.positive(self.correction_time, "correction_time")
         for name in ("correction_iterations", "planar_iterations", "spatial_iterations",
-                     "position_after"):
+                     "escalation", "position_after"):
             if getattr(self, name) is not None:
                 checks.integer(getattr(self, name), name, low=1)
         horizon = self.position_horizon
@@ -293,7 +301,8 @@ class Tracker:
         candidates, spent = [], 0
         cautious = self.cautious is not None and bool(np.all(self.cautious.valid(
             projected.start_fibre)))
-        share = work * self.iterations // len(goals)
+        share = (work * self.iterations * min(1 + self.failures, self.options.escalation)
+                 // len(goals))
         for goal in goals:
             for scene in ([self.cautious] if cautious else []) + [self.problem.scene]:
                 result = correct(projected, goal, self.tolerance, scene=scene,
@@ -332,7 +341,8 @@ class Tracker:
         the plan (plus ``REPLAN_SLACK``): first the rest of the reference, from where the
         reference is now, corrected with ``REPLAN_WORK`` cycles' work; else RRT-Correct
         from the measured pose (the base where the plan has it now), its tree bounded to
-        such paths.  ``rest``: what is left of the plan."""
+        such paths, with ``BLOCKED_WORK`` times the iterations when the plan would collide.
+        ``rest``: what is left of the plan."""
         bound = REPLAN_GROWTH * rest.duration + REPLAN_SLACK
         self.failures = 0
         now = float(np.interp(self.plan_time, self.plan.knot_times, self.reference_knots))
@@ -355,7 +365,8 @@ class Tracker:
             result = plan_with(problem, "rrt-correct", self.options.replan_time,
                                stop=self.stop,
                                seed=(self.seed * 1000 + len(self.replan_log) + 1) % 2**31,
-                               max_iterations=self.options.replan_iterations,
+                               max_iterations=self.options.replan_iterations
+                               * (BLOCKED_WORK if reason == "blocked" else 1),
                                max_duration=bound)
             if result.exact and result.trajectory.n_pieces:
                 self._adopt(result.trajectory)
