@@ -218,3 +218,36 @@ def test_core_and_a_box_scene_do_not_import_trimesh():
         filter(None, [str(os.path.dirname(os.path.dirname(__file__))),
                       os.environ.get("PYTHONPATH")]))})
     assert proc.returncode == 0, proc.stderr
+
+
+def test_a_point_robot_crossing_a_closed_mesh_collides(tmp_path):
+    """A needle (a point robot in 3-D) whose arc passes through a slab collides at the
+    slab's face, although every state inside the slab is off its triangles (meshes are
+    surfaces); the same arc through the slab's hole, and one that stops short, are free."""
+    rects = [(-3, -3, 3, -1), (-3, 1, 3, 3), (-3, -1, -1, 1), (1, -1, 3, 1)]  # a 2 m hole
+    boxes = []
+    for x0, y0, x1, y1 in rects:
+        box = trimesh.creation.box((x1 - x0, y1 - y0, 0.3))
+        box.apply_translation(((x0 + x1) / 2, (y0 + y1) / 2, 2.0))
+        boxes.append(box)
+    trimesh.util.concatenate(boxes).export(tmp_path / "slab.stl")
+    needle = make_system("needle", curvature=0.2)
+    scene = parse_scene({"bounds": {"low": [-3, -3, -1], "high": [3, 3, 6]},
+                         "robot": {"type": "point"},
+                         "obstacles": [{"type": "mesh", "file": str(tmp_path / "slab.stl")}]},
+                        needle)
+    group = needle.group
+
+    def arc(x, duration):
+        start = group.from_quaternion(np.array([1.0, 0, 0, 0]), np.array([x, 0.0, 0.0]))
+        return Trajectory.create(needle, start, np.array([1.0, 0.0]), np.zeros((1, 2)),
+                                 np.array([duration]))
+
+    through_slab = arc(1.5, 3.0)
+    inside = np.real(through_slab.sample(0.01).fibre.translation)[:, 2]
+    assert np.any((inside > 1.9) & (inside < 2.1))  # it does pass through the slab
+    hit = scene.first_collision(through_slab)
+    assert hit is not None and 1.8 < hit < 1.95  # at the slab's lower face, z = 1.85
+    assert not scene.trajectory_valid(through_slab)
+    assert scene.trajectory_valid(arc(0.0, 3.0))  # through the hole
+    assert scene.trajectory_valid(arc(1.5, 1.5))  # stops below the slab

@@ -13,7 +13,8 @@ or triangles against triangles; a cylinder's GJK distance is not, so a circle's 
 to a mesh is that of its circumscribed 64-gon prism (a lower bound, within 0.12 % of r).
 FCL has no point primitive: a point robot is a sphere (or prism) of radius 1e-9.  Meshes
 are surfaces: a mesh robot wholly inside a closed obstacle mesh does not collide with it
-(as in FCL and OMPL.app).
+(as in FCL and OMPL.app), but a path that crosses a mesh's surface does, a point robot's
+too (``Scene.first_collision``).
 """
 
 from __future__ import annotations

@@ -454,12 +454,16 @@ class Scene:
         All open intervals are cut together into ``_SPLIT`` parts, level by level, until
         certified, short enough, or later than an invalid time already found (eight parts a
         level need a third of the levels of halving, and a level's cost is mostly fixed).
+        Among mesh obstacles an interval still open at ``_GRAZE_TOL`` is a contact too: a
+        mesh is a surface, so a point robot's margins stay positive on both of its sides
+        and a crossing of the surface would pass for a graze.
         """
         fractions = np.arange(1, _SPLIT) / _SPLIT
+        surfaces = bool(self._meshes.size)
         while True:
             keep = ~_certified(m0, m1, speed * (t1 - t0)) & (t0 < hit)
             short = t1 - t0 <= np.where(m1 <= 0, _CONTACT_TOL, _GRAZE_TOL)
-            hit = np.min(t1[keep & short & (m1 <= 0)], initial=hit)
+            hit = np.min(t1[keep & short & ((m1 <= 0) | surfaces)], initial=hit)
             t0, m0, t1, m1, speed = (a[keep & ~short] for a in (t0, m0, t1, m1, speed))
             if not t0.size:
                 return None if hit == np.inf else float(hit)
