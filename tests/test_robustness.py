@@ -207,16 +207,24 @@ def cpu_of(args, cwd):
             + after.children_system - before.children_system)
 
 
+@pytest.fixture(scope="module")
+def short_plan_cpu(tmp_path_factory):
+    """CPU time of a whole ``plan --time 1`` on the walled-in goal (measured once for both
+    signals)."""
+    folder = tmp_path_factory.mktemp("short_plan")
+    problem = folder / "closed.json"
+    problem.write_text(json.dumps(closed_goal_problem()))
+    return cpu_of(["plan", problem, "--time", "1", "-o", folder / "short.json"], folder)
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
-def test_interrupted_plan_writes_its_best_path(tmp_path, signum):
+def test_interrupted_plan_writes_its_best_path(tmp_path, signum, short_plan_cpu):
     problem = tmp_path / "closed.json"
     problem.write_text(json.dumps(closed_goal_problem()))
     out_file = tmp_path / "plan.json"
     # the signal after start-up and more than a second of planning
-    short = cpu_of(["plan", problem, "--time", "1", "-o", tmp_path / "short.json"], tmp_path)
-    (tmp_path / "short.json").unlink()
     code, _, err, waited = interrupt(["plan", problem, "--time", "60", "-o", out_file],
-                                     tmp_path, cpu=short + 1.0, signum=signum)
+                                     tmp_path, cpu=short_plan_cpu + 1.0, signum=signum)
     assert_clean_error(code, err, expected=130, mentions=["interrupted"])
     assert waited < STOPS_WITHIN
     result = json.loads(out_file.read_text())

@@ -45,7 +45,7 @@ CONVERGED = 1e-7  # an error below this is below RESTORED after one more Newton 
 BOUND_SHARE = 0.98  # share of the way to a control limit the linear deformation may go
 MAX_MOVE = 4.0  # largest deformation parameter (c - 1: scaled units along the direction)
 BOUND_HALVINGS = 6  # halvings of a bound whose restored deformation is not admissible
-BASE_SLACK = 1e-9  # a base may sit this far outside its limits (rounding; the path's check's)
+BASE_SLACK = 1e-9  # a base may sit this far outside its limits (the path check's slack)
 ROOM_FLOOR = 0.05  # least unit of a control near its limit (share of half its range)
 
 
@@ -399,39 +399,40 @@ class GeneralPieces(Pieces):
 
     def _admissible(self, lo, hi):
         """Bounds moved towards 1 until the restored deformation there keeps the controls
-        within their limits and the end base where it was (the restoration is nonlinear)."""
+        within their limits, the end base where it was (the restoration is nonlinear) and
+        the base at the window's inner knots within its limits."""
         n = self.count
         owner = np.tile(np.arange(n), 2)
         lower, upper = (np.tile(bound, (2, 1)) for bound in self._parameter_bounds())
         target = np.tile(self._target, (2, 1))
         c = np.concatenate([lo, hi])
+        low, high = self.system.limits.base_bounds()
         for halving in range(BOUND_HALVINGS + 1):
             p = self._deform(owner, c, warm=False, steps=ADMISSIBLE_STEPS)
-            error = np.abs(self._evaluate(p, False, owner)[0] - target).max(axis=1, initial=0.0)
+            bases = self._knot_bases(p, owner)
+            error = np.abs(bases[:, -1] - target).max(axis=1, initial=0.0)
+            inner = bases[:, :-1]  # only the end base is kept: the inner ones must stay
+            outside = np.any((inner < low - BASE_SLACK) | (inner > high + BASE_SLACK),
+                             axis=(1, 2))  # within the limits the path's check holds
             bad = (np.any(p < lower, axis=1) | np.any(p > upper, axis=1)
-                   | ~(error <= 1e3 * RESTORED) | ~self._inner_knots_within(p, owner))
+                   | ~(error <= 1e3 * RESTORED) | outside)
             if not np.any(bad):
                 break
             c = np.where(bad, 1.0 if halving == BOUND_HALVINGS else 1.0 + 0.5 * (c - 1.0), c)
         return c[:n], c[n:]
 
-    def _inner_knots_within(self, parameters, owner):
-        """True per row where the base at the window's inner knots (none in a one-piece
-        window) is within its limits: only the window's end base is kept, and the path's
-        check refuses a base that leaves its limits anywhere."""
-        ok = np.ones(len(parameters), bool)
-        if self.system.window == 1:
-            return ok
+    def _knot_bases(self, parameters, owner):
+        """Bases at the end of every piece of the windows ``owner`` with other parameters
+        (rows, window, m): the last is the window's end base."""
         controls, durations = self.split(parameters)
         substeps = self.window_parts[2][owner]
-        low, high = self.system.limits.base_bounds()
-        z = self.base0[owner]
-        with np.errstate(invalid="ignore", over="ignore"):
-            for j in range(self.system.window - 1):
+        z, out = self.base0[owner], []
+        with np.errstate(invalid="ignore", over="ignore"):  # far deformations: refused
+            for j in range(self.system.window):
                 z = integrate(self.system, z, controls[:, j], durations[:, j], substeps[:, j],
                               fibre=False)[0]
-                ok &= np.all((z >= low - BASE_SLACK) & (z <= high + BASE_SLACK), axis=1)
-        return ok
+                out.append(z)
+        return np.stack(out, axis=1)
 
     def carry(self, new, indices):
         new.__dict__["window_parts"] = tuple(part[indices] for part in self.window_parts)
