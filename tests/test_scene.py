@@ -380,6 +380,34 @@ def test_first_collision_matches_dense_exact_sampling(system, robot, runs):
     assert clear >= runs // 10 and hit >= runs // 10, (clear, hit)
 
 
+def test_first_collision_after_a_known_free_start():
+    """With the start known free up to a time before the first contact, the search from the
+    piece running then finds the same contact; a stretch keeps free what it leaves alone."""
+    rng = np.random.default_rng(7)
+    compared = 0
+    for _ in range(60):
+        scene = thin_scene(rng, CAR, BOX_ROBOT)
+        start = SE2(np.append(rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi)))
+        trajectory = random_trajectory(rng, CAR, start)
+        if not scene.valid(start):
+            continue
+        whole = scene.first_collision(trajectory)
+        known = trajectory.knot_times[1] + 0.5 * trajectory.durations[1]
+        if whole is not None and whole <= known:
+            continue
+        after = scene.first_collision(trajectory, free_until=known)
+        assert (after is None) == (whole is None)
+        if whole is not None:
+            assert after == pytest.approx(whole, abs=2e-4)
+            compared += 1
+        last = trajectory.n_pieces - 1
+        stretched = trajectory.stretched([last], [1.2])
+        assert trajectory.shared_start(stretched) == trajectory.knot_times[last]
+        assert trajectory.shared_start(trajectory.with_start(start.compose(
+            SE2(np.array([0.1, 0.0, 0.0]))))) == 0.0
+    assert compared >= 5
+
+
 @pytest.mark.skipif(not closed_form.compiled_available(), reason="numba is missing")
 @pytest.mark.parametrize("robot", [BOX_ROBOT, {"type": "point"}, {"type": "circle",
                                                                    "radius": 0.15}])

@@ -519,7 +519,8 @@ class RRTCorrect(ob.Planner):
             seed=int(rng.integers(2**31)))
         result = correct(extended, towards, tolerance, scene=self.scene, original=extended,
                          options=options, time_limit=self.correction_time,
-                         max_iterations=self.correction_iterations, stop=stop)
+                         max_iterations=self.correction_iterations, stop=stop,
+                         known_free=self.nodes[node].duration)
         self.stage_times["correct"] += time.perf_counter() - checked_at
         if result.success:
             self.exact_connections += 1

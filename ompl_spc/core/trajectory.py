@@ -283,6 +283,18 @@ class Trajectory:
                        durations=np.concatenate([self.durations, other.durations]),
                        substeps=np.concatenate([self.substeps, other.substeps]))
 
+    def shared_start(self, other: Trajectory) -> float:
+        """Seconds from the start over which ``other`` is the same motion as this trajectory
+        (same start state, same leading pieces): what a check of one says of the other."""
+        if (self.system is not other.system or not np.array_equal(self.start_base, other.start_base)
+                or not np.array_equal(self.start_fibre.matrix(), other.start_fibre.matrix())):
+            return 0.0
+        n = min(self.n_pieces, other.n_pieces)
+        same = (np.all(self.controls[:n] == other.controls[:n], axis=1)
+                & (self.durations[:n] == other.durations[:n])
+                & (self.substeps[:n] == other.substeps[:n]))
+        return float(self.knot_times[int(np.argmin(same)) if not same.all() else n])
+
     def with_start(self, fibre, base=None) -> Trajectory:
         return replace(self, start_fibre=fibre,
                        start_base=self.start_base if base is None else np.asarray(base, float))

@@ -31,7 +31,7 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
             original: Trajectory | None = None, options: CorrectionOptions | None = None,
             time_limit: float = SAFETY_SECONDS,
             max_iterations: int | None = DEFAULT_ITERATIONS, stop=None,
-            original_times=None) -> CorrectionResult:
+            original_times=None, known_free: float = 0.0) -> CorrectionResult:
     """Correct ``trajectory`` so that its end reaches ``goal`` by stretching its segments.
 
     ``goal`` is a ``Goal`` (a point goal leaves the orientation free) or a fibre element
@@ -45,8 +45,11 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
     machine; ``time_limit`` seconds is only a safety net far above that work (with
     ``max_iterations=None`` the time alone is the budget, and answers depend on the
     machine's speed).  ``stop`` (a callable, e.g. an OMPL termination condition) ends the
-    work early when it returns True.  Never raises for a path that cannot be
-    corrected: the result says why, and only a verified output is a success.
+    work early when it returns True.  ``known_free``: seconds of ``trajectory`` from its
+    start already known collision free in ``scene`` (a planner's verified path), which
+    Algorithm 2 does not search again; every output is still verified whole.  Never raises
+    for a path that cannot be corrected: the result says why, and only a verified output is
+    a success.
     """
     trajectory.system.warm_up()  # compiled once per process, outside the budget
     began = time.perf_counter()
@@ -54,6 +57,7 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
     options = options or CorrectionOptions()
     checks.positive(tolerance, "tolerance")
     checks.positive(time_limit, "time_limit")
+    known_free = checks.finite(known_free, "known_free", minimum=0.0)
     if max_iterations is not None:
         checks.integer(max_iterations, "max_iterations", low=0)
     rng = np.random.default_rng(options.seed)
@@ -107,7 +111,7 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
         outcome = correct_with_obstacles(trajectory, residual, tolerance, solver,
                                          options.obstacles, rng,
                                          budget.portion(1.0 - options.search.share), scene,
-                                         reference)
+                                         reference, known_free)
         verification = check(outcome.plan)
         if not verification.ok and options.search.share > 0 and not budget.exhausted():
             stage = "search"

@@ -102,16 +102,18 @@ def intermediate_goals(scene, original: Trajectory, colliding, reference_time, a
 
 def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, tolerance,
                            solver: SolverOptions, options: ObstacleOptions, rng,
-                           budget: Budget, scene, reference: Reference) -> StageOutcome:
+                           budget: Budget, scene, reference: Reference,
+                           known_free=0.0) -> StageOutcome:
     """Algorithm 2, repeated while a round cuts the distance to the goal by ``progress``;
     a run that fails starts again from the plan (``restarts``).  The best collision-free
-    plan, unverified; the caller checks that the start is free."""
+    plan, unverified; the caller checks that the start is free.  The first ``known_free``
+    s of ``trajectory`` are known collision free (not checked again)."""
     start = Plan.of(trajectory)
     best, best_dist, rounds, message = None, np.inf, 0, ""
     plan, restarts = start, 0
     while rounds < solver.max_passes and not budget.exhausted():
         run = _algorithm2(plan, residual, tolerance, solver, options, rng, budget, scene,
-                          reference, trajectory)
+                          reference, trajectory, known_free if plan is start else 0.0)
         result, message = run.plan, run.failure
         if result is None:
             if best is not None or restarts >= options.restarts:
@@ -137,13 +139,19 @@ def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, toler
 
 
 def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, rng, budget,
-                scene, reference: Reference, source: Trajectory):
-    """One run of Algorithm 2 from ``plan``'s start: a collision-free plan, or why not."""
-    stack = []
+                scene, reference: Reference, source: Trajectory, free=0.0):
+    """One run of Algorithm 2 from ``plan``'s start: a collision-free plan, or why not.
+
+    What is known is not checked again: ``free`` s of the plan from its start are collision
+    free, the unchanged start of a correction of a free head too, and a plan continued from
+    a correction that collides has that correction's first collision (``known``)."""
+    stack, known = [], None
     for _ in range(MAX_STEPS):
         if budget.exhausted():
             return Run(None, "work or time budget exhausted")
-        hit = scene.first_collision(plan.trajectory)
+        hit = known if known is not None else \
+            scene.first_collision(plan.trajectory, free_until=free)
+        known = None
         if hit is None:
             head, tail = plan, None
         else:
@@ -165,7 +173,8 @@ def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, 
             towards = residual if final else residual.towards(target, orientation=False)
             fixed = correct_free(head, towards, tolerance, solver, rng, budget, source,
                                  segment=solver.max_segment, thorough=final).plan
-            fixed_hit = scene.first_collision(fixed.trajectory)
+            fixed_hit = scene.first_collision(
+                fixed.trajectory, free_until=head.trajectory.shared_start(fixed.trajectory))
             end = fixed.trajectory
             if fixed_hit is None or bool(np.all(scene.valid(end.final_fibre, end.final_base))):
                 break
@@ -173,11 +182,13 @@ def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, 
             stack.append(fixed)
             if tail is None:
                 break
-            plan = tail.starting_at(fixed.trajectory.final_fibre)
+            plan, free = tail.starting_at(fixed.trajectory.final_fibre), 0.0
         elif bool(np.all(scene.valid(fixed.trajectory.final_fibre, fixed.trajectory.final_base))):
-            plan = fixed.then(tail)  # the correction made a new collision: correct again
+            plan, known = fixed.then(tail), fixed_hit  # a new collision: correct again
         elif stack:
-            plan = stack.pop().then(fixed).then(tail)  # extend backwards and retry
+            popped = stack.pop()  # extend backwards and retry
+            plan = popped.then(fixed).then(tail)
+            known = popped.trajectory.duration + fixed_hit
         else:
             return Run(None, "too close to an obstacle to correct (its end collides)")
     else:

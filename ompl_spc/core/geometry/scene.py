@@ -206,8 +206,10 @@ class Scene:
                                    fcl.CollisionResult()) for obstacle in self._objects)
 
     # --- trajectories --------------------------------------------------------------------
-    def first_collision(self, trajectory, resolution=None):
-        """Earliest time (s) at which the state is invalid, or None if it never is.
+    def first_collision(self, trajectory, resolution=None, free_until=0.0):
+        """Earliest time (s) at which the state is invalid, or None if it never is;
+        ``free_until`` s from the start are already known valid (a tree's verified path, the
+        unchanged start of a correction) and only the pieces after them are checked.
 
         Sampling alone can step over a grazing contact, so each interval between samples is
         certified instead.  The margin m (clearance, or distance to the bounds, whichever
@@ -223,7 +225,13 @@ class Scene:
         (to 1e-4 s), down to 1e-6 s between valid states.  A contact can only be missed if
         it penetrates less than about V 1e-6 s plus FCL's distance error (~1e-5 m).
         """
-        return self._check(trajectory, resolution, earliest=True)
+        if free_until <= 0.0 or trajectory.n_pieces == 0:
+            return self._check(trajectory, resolution, earliest=True)
+        first = int(np.searchsorted(trajectory.knot_times, free_until, side="right")) - 1
+        first = min(max(first, 0), trajectory.n_pieces - 1)
+        hit = self._check(trajectory.slice(first, trajectory.n_pieces), resolution,
+                          earliest=True)
+        return None if hit is None else float(trajectory.knot_times[first] + hit)
 
     def trajectory_valid(self, trajectory) -> bool:
         """True when ``first_collision`` would find none (stops at the first invalid
