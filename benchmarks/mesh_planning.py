@@ -11,7 +11,7 @@ controls afresh (goal at the problem's tolerance, control and base limits, colli
   floor 2 of 3.
 
     python benchmarks/mesh_planning.py [--groups maze,bugtrap,car,needle] [--seeds 3 | 2,3]
-        [--planner rrt-correct] [--clock cpu|wall] [--scale 1]
+        [--planner rrt-correct-bi] [--clock cpu|wall] [--scale 1]
 
 A run's budget is its time limit (times ``--scale``) of this process's CPU time
 (``--clock cpu``, the default: the planner's own work, which other processes on a busy
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ompl_spc.bridge.planners import plan
+from ompl_spc.bridge.planners import DEFAULT_PLANNER, plan
 from ompl_spc.bridge.problem import load_problem
 from ompl_spc.core.base_control import base_path_within
 
@@ -62,7 +62,7 @@ def main(argv=None):
     parser.add_argument("--groups", default=",".join(GROUPS))
     parser.add_argument("--seeds", default="3", help="seeds of the .cfg problems: N (1 to N) "
                         "or a list (2,3)")
-    parser.add_argument("--planner", default="rrt-correct")
+    parser.add_argument("--planner", default=DEFAULT_PLANNER)
     parser.add_argument("--clock", choices=("cpu", "wall"), default="cpu")
     parser.add_argument("--scale", type=float, default=1.0, help="factor on the time limits")
     args = parser.parse_args(argv)

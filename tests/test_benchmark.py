@@ -13,7 +13,7 @@ import pytest
 from conftest import EXAMPLES
 
 from ompl_spc.app import benchmark_log
-from ompl_spc.app.benchmark import RUN_COLUMNS, run_seed
+from ompl_spc.app.benchmark import DEFAULT_PLANNERS, RUN_COLUMNS, run_seed
 from ompl_spc.app.benchmark_report import RunRow, RunTable
 from ompl_spc.app.cli import main
 
@@ -180,7 +180,7 @@ def rss_mb(pid):
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
 def test_a_huge_campaign_starts_at_once_stays_small_and_stops(tmp_path):
-    """600,000 runs asked for: they are made as workers free up, finished runs go to disk,
+    """700,000 runs asked for (every default planner): they are made as workers free up, finished runs go to disk,
     and Ctrl-C keeps them (the bounds are generous safety nets, not timings)."""
     out = tmp_path / "huge"
     proc = subprocess.Popen([sys.executable, "-m", "ompl_spc", "benchmark", str(PROBLEM),
@@ -195,8 +195,9 @@ def test_a_huge_campaign_starts_at_once_stays_small_and_stops(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
-    assert err.splitlines()[-1].endswith("of 600000 runs; results written")
-    assert memory < 150, memory  # a list of the 600,000 tasks alone took 100 MB more
+    asked = 100_000 * len(DEFAULT_PLANNERS)
+    assert err.splitlines()[-1].endswith(f"of {asked} runs; results written")
+    assert memory < 150, memory  # a list of 600,000 tasks alone took 100 MB more
     done = runs_of(out)
     assert len(done) >= 2 and (out / "benchmark.db").exists()
     assert "Interrupted" in (out / "summary.md").read_text()

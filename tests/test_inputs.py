@@ -14,7 +14,7 @@ from ompl import control as oc
 
 import ompl_spc
 from ompl_spc import SE2, SE3, Goal, InputError, Problem, Scene, Shape, make_system
-from ompl_spc.app.benchmark import MAX_CAMPAIGN_RUNS, MAX_RUNS
+from ompl_spc.app.benchmark import DEFAULT_PLANNERS, MAX_CAMPAIGN_RUNS, MAX_RUNS
 
 PLAN = EXAMPLES / "plan_car.json"
 COMMANDS = ("simulate", "correct", "plan", "track", "benchmark")
@@ -78,7 +78,8 @@ def test_benchmark_output_folders(tmp_path):
     (["--jobs", "1000"], ["--jobs", "at most", "CPUs"]),
     (["--runs", str(MAX_RUNS + 1)], ["--runs", f"at most {MAX_RUNS}"]),
     (["--runs", "1000000000"], ["--runs", f"at most {MAX_RUNS}"]),
-    (["--runs", str(MAX_RUNS)], ["--runs", f"{MAX_CAMPAIGN_RUNS}", "3 problems x 6 planners"]),
+    (["--runs", str(MAX_RUNS)], ["--runs", f"{MAX_CAMPAIGN_RUNS}",
+                                 f"3 problems x {len(DEFAULT_PLANNERS)} planners"]),
 ])
 def test_campaign_bounds_are_named(tmp_path, args, mentions):
     code, _, err = run("benchmark", "fig10", "-o", tmp_path / "out", *args)

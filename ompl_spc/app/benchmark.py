@@ -43,7 +43,8 @@ from . import benchmark_log
 if TYPE_CHECKING:
     from .benchmark_report import RunTable
 
-DEFAULT_PLANNERS = ("rrt-correct", "rrt", "kpiece", "est", "rrt+spc", "kpiece+spc")
+DEFAULT_PLANNERS = ("rrt-correct", "rrt-correct-bi", "rrt", "kpiece", "est", "rrt+spc",
+                    "kpiece+spc")
 MAX_MEMORY_MB = 4096.0
 MAX_RUNS = 100_000  # --runs: runs of one planner on one problem
 MAX_CAMPAIGN_RUNS = 1_000_000  # runs in all: runs.jsonl alone then takes a few GB

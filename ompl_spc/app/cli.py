@@ -538,7 +538,7 @@ def _benchmark_defaults(args, source):
             print(f"ompl-spc: {source}: [planner] skips {', '.join(skipped)}: not among the "
                   f"OMPL control planners the ompl wheel can construct ({', '.join(own)})",
                   file=sys.stderr)
-        settings["planners"] = ["rrt-correct", *known] if settings["planners"] else None
+        settings["planners"] = [*SETTABLE, *known] if settings["planners"] else None
     if args.planners is None:
         args.planners = settings["planners"] or list(DEFAULT_PLANNERS)
     args.runs = args.runs or settings["runs"] or DEFAULT_RUNS
@@ -688,11 +688,11 @@ def _add_correct(commands):
 def _add_plan(commands):
     pln = _records_command(commands, "plan", "PROBLEM", "plan with RRT-Correct or an OMPL "
                            "control planner", _plan, "planning problem")
-    pln.add_argument("--planner", "--planners", dest="planner", default="rrt-correct",
+    pln.add_argument("--planner", "--planners", dest="planner", default=None,
                      metavar="NAME",
-                     help="rrt-correct, rrt-correct-bi, rrt, kpiece, est, rrt+spc, kpiece+spc, "
-                     "est+spc; RRT-Correct's planners take settings: "
-                     "NAME:OPTION=VALUE[:OPTION=VALUE...]")
+                     help="rrt-correct-bi (the default: two trees), rrt-correct, rrt, kpiece, "
+                     "est, rrt+spc, kpiece+spc, est+spc; RRT-Correct's planners take "
+                     "settings: NAME:OPTION=VALUE[:OPTION=VALUE...]")
     _time_option(pln, 10.0, "seconds per problem: the planner's budget (RRT-Correct returns "
                  "at its first exact path, or after --iterations)")
     _iterations_option(pln, "RRT-Correct's tree iterations per problem, a bound on its work "
@@ -753,8 +753,8 @@ def _add_benchmark(commands):
     bench.add_argument("--planners", "--planner", dest="planners", type=planner_list,
                        default=None,
                        metavar="A,B", help="comma-separated planner names (default: "
-                       f"{','.join(DEFAULT_PLANNERS)}; for a .cfg, rrt-correct and the OMPL "
-                       "planners of its [planner])")
+                       f"{','.join(DEFAULT_PLANNERS)}; for a .cfg, rrt-correct, rrt-correct-bi "
+                       "and the OMPL planners of its [planner])")
     bench.add_argument("--runs", type=runs, default=None, metavar="N",
                        help=f"runs per planner and problem, at most {MAX_RUNS} (default: "
                        f"{DEFAULT_RUNS}, or a .cfg's run_count)")
@@ -818,6 +818,10 @@ def _add_examples(commands):
 
 def _check_options(args):
     """Checks that need more than one option's text, before any work starts."""
+    if args.command == "plan" and args.planner is None:
+        from ..bridge.planners import DEFAULT_PLANNER
+
+        args.planner = DEFAULT_PLANNER
     if getattr(args, "planner", None) is not None:
         from ..bridge.planners import check_planner_name, takes_iterations
 

@@ -36,6 +36,9 @@ UNUSABLE = {"sst": "oc.SST has no constructor in the ompl 2.0.1 Python bindings"
 
 
 SETTABLE = {"rrt-correct": RRTCorrect, "rrt-correct-bi": RRTCorrectBi}  # take options
+# plan's default: the two trees were exact as often as the single tree or more on every
+# shipped suite, same seeds (benchmarks/trees.py; docs/benchmarks.md)
+DEFAULT_PLANNER = "rrt-correct-bi"
 
 
 def make_planner(name, si, **settings):
@@ -128,7 +131,7 @@ class PlanResult:
         return self.check is not None and self.check.exact
 
 
-def plan(problem: Problem, planner_name="rrt-correct", time_limit=10.0, stop=None,
+def plan(problem: Problem, planner_name=DEFAULT_PLANNER, time_limit=10.0, stop=None,
          objective=None, **settings):
     """Solve ``problem`` within ``time_limit`` s, or until ``stop()`` (a callable) is True:
     a ``PlanResult``.  ``objective`` ("duration", "length" or None) is set on the setup
