@@ -180,8 +180,9 @@ def rss_mb(pid):
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads /proc")
 def test_a_huge_campaign_starts_at_once_stays_small_and_stops(tmp_path):
-    """700,000 runs asked for (every default planner): they are made as workers free up, finished runs go to disk,
-    and Ctrl-C keeps them (the bounds are generous safety nets, not timings)."""
+    """100,000 runs of every default planner asked for: they are made as workers free up,
+    finished runs go to disk, and Ctrl-C keeps them (the bounds are generous safety nets,
+    not timings)."""
     out = tmp_path / "huge"
     proc = subprocess.Popen([sys.executable, "-m", "ompl_spc", "benchmark", str(PROBLEM),
                              "--runs", "100000", "--time", "1", "-o", str(out), "--quiet"],

@@ -137,7 +137,8 @@ def test_benchmark_a_cfg_takes_its_settings_and_skips_unknown_planners(folder, t
     assert "[planner] skips sst" in err and len([e for e in err.splitlines() if "skips" in e]) == 1
     runs = [json.loads(line) for line in (tmp_path / "bench" / "runs.jsonl").read_text()
             .splitlines()]
-    assert sorted({r["planner"] for r in runs}) == ["kpiece", "rrt", "rrt-correct", "rrt-correct-bi"]
+    assert sorted({r["planner"] for r in runs}) == ["kpiece", "rrt", "rrt-correct",
+                                                    "rrt-correct-bi"]
 
 
 @pytest.mark.slow
