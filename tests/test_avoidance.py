@@ -20,13 +20,15 @@ from ompl_spc.correction.passes import correct_free
 from ompl_spc.correction.plan import Plan
 from ompl_spc.correction.residual import GoalResidual
 from ompl_spc.correction.search import restretch_search
+from ompl_spc.correction.work import Work
 from ompl_spc.formats import parse_scene
 
 
-def work_budget():
-    """Counted work (these problems use a few dozen iterations), the same on any machine,
-    with a wall-clock safety net far above it."""
-    return Budget(60.0, iterations=1000)
+def work_on(v, goal, budget=None, seed=0):
+    """A correction's shared work towards ``goal``: counted work (these problems use a few
+    dozen iterations), the same on any machine, with a wall-clock safety net far above it."""
+    return Work(GoalResidual(v.group, goal), 1e-3, SolverOptions(), np.random.default_rng(seed),
+                Budget(60.0, iterations=1000) if budget is None else budget)
 
 
 def blocked_problem(name, seed):
@@ -63,15 +65,13 @@ def test_correction_avoids_the_obstacle_and_reaches_the_goal(name, seed):
 def test_algorithm2_gets_round_an_obstacle_the_free_correction_hits():
     for seed in range(20):
         v, u, goal, scene, scene_json = blocked_problem("car", seed)
-        free = correct_free(Plan.of(v), GoalResidual(v.group, goal), 1e-3, SolverOptions(),
-                            np.random.default_rng(0), work_budget(), v).plan.trajectory
+        free = correct_free(Plan.of(v), work_on(v, goal), v).plan.trajectory
         if not scene.trajectory_valid(free):
             break
     else:
         pytest.fail("no generated problem where the free correction collides")
-    outcome = correct_with_obstacles(v, GoalResidual(v.group, goal), 1e-3, SolverOptions(),
-                                     ObstacleOptions(), np.random.default_rng(0), work_budget(),
-                                     scene, Reference(v, u))
+    outcome = correct_with_obstacles(v, work_on(v, goal), ObstacleOptions(), scene,
+                                     Reference(v, u))
     output = outcome.plan.trajectory
     assert verify(v, output, Goal(goal), 1e-3).ok, outcome.message
     assert scene.trajectory_valid(output)
@@ -80,7 +80,6 @@ def test_algorithm2_gets_round_an_obstacle_the_free_correction_hits():
 
 def test_restretching_returns_only_what_it_accepts():
     v, _, goal, scene, _ = blocked_problem("car", 3)
-    residual = GoalResidual(v.group, goal)
     seen = []
 
     def accept(plan):
@@ -88,10 +87,10 @@ def test_restretching_returns_only_what_it_accepts():
         return len(seen) == 3
 
     def search(budget, accept, trials=100):
-        return restretch_search(v, residual, 1e-3, SolverOptions(), SearchOptions(trials=trials),
-                                np.random.default_rng(1), budget, accept)
+        return restretch_search(v, work_on(v, goal, budget, seed=1),
+                                SearchOptions(trials=trials), accept)
 
-    found = search(work_budget(), accept)
+    found = search(None, accept)
     assert found.status == Status.REACHED and found.plan is seen[-1] and len(seen) == 3
     assert same_base_curve(v, found.plan.trajectory)  # random stretches keep the base curve
     assert len({tuple(np.round(p.trajectory.durations, 12)) for p in seen}) == 3  # different

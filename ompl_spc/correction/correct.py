@@ -25,6 +25,7 @@ from .residual import GoalResidual
 from .result import CorrectionResult, StageOutcome, Status
 from .search import restretch_search
 from .verify import Verification, verify
+from .work import Work
 
 
 def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None,
@@ -63,7 +64,6 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
     rng = np.random.default_rng(options.seed)
     budget = Budget(time_limit, max_iterations, stop)
     residual = GoalResidual.of(goal)
-    solver = options.solver
 
     def finish(stage, outcome: StageOutcome, check: Verification | None, closest=None):
         if check is not None and check.ok:
@@ -98,25 +98,23 @@ def correct(trajectory: Trajectory, goal, tolerance: float = 1e-3, *, scene=None
         checked.append((plan, verification))
         return verification
 
-    outcome = correct_free(Plan.of(trajectory), residual, tolerance, solver, rng, budget,
-                           trajectory)
+    work = Work(residual, tolerance, options.solver, rng, budget)
+    outcome = correct_free(Plan.of(trajectory), work, trajectory)
     stage, verification = "free", check(outcome.plan)
     if not verification.ok and _widens(trajectory.system) and not budget.exhausted():
-        outcome = _wider_windows(trajectory, residual, tolerance, solver, rng, budget)
+        outcome = _wider_windows(trajectory, work)
         verification = check(outcome.plan)
     if scene is not None and not verification.ok:
         stage = "obstacles"
         reference = Reference(trajectory, trajectory if original is None else original,
                               original_times)
-        outcome = correct_with_obstacles(trajectory, residual, tolerance, solver,
-                                         options.obstacles, rng,
-                                         budget.portion(1.0 - options.search.share), scene,
-                                         reference, known_free)
+        outcome = correct_with_obstacles(trajectory, work.portion(1.0 - options.search.share),
+                                         options.obstacles, scene, reference, known_free)
         verification = check(outcome.plan)
         if not verification.ok and options.search.share > 0 and not budget.exhausted():
             stage = "search"
-            outcome = restretch_search(trajectory, residual, tolerance, solver, options.search,
-                                       rng, budget, lambda plan: check(plan).ok)
+            outcome = restretch_search(trajectory, work, options.search,
+                                       lambda plan: check(plan).ok)
             verification = checked[-1][1] if outcome.status == Status.REACHED else None
     if verification is not None and verification.ok:
         return finish(stage, outcome, verification)
@@ -131,12 +129,12 @@ def _widens(system) -> bool:
     return system.general and system.m > 0
 
 
-def _wider_windows(trajectory, residual, tolerance, solver, rng, budget) -> StageOutcome:
+def _wider_windows(trajectory, work: Work) -> StageOutcome:
     """Algorithm 1 again from the input with windows of one piece more: the base is kept
     only at every window's end, so a window can move what one-piece windows cannot."""
     system = trajectory.system
     wide = replace(trajectory, system=system.with_window(system.window + 1))
-    outcome = correct_free(Plan.of(wide), residual, tolerance, solver, rng, budget, wide)
+    outcome = correct_free(Plan.of(wide), work, wide)
     plan = outcome.plan
     return outcome.with_plan(replace(plan, trajectory=replace(plan.trajectory, system=system)))
 

@@ -20,12 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.trajectory import Trajectory
-from .budget import Budget
-from .options import ObstacleOptions, SolverOptions
+from .options import ObstacleOptions
 from .passes import correct_free
 from .plan import Plan
-from .residual import GoalResidual, distance
+from .residual import distance
 from .result import StageOutcome, Status
+from .work import Work
 
 MAX_PULLS = 12  # alpha^12 = 2.4e-4: closer than that to the original counts as on it
 MAX_STEPS = 60  # bound on the iterations of Algorithm 2's loop
@@ -100,20 +100,19 @@ def intermediate_goals(scene, original: Trajectory, colliding, reference_time, a
     return [g for _, g in goals]
 
 
-def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, tolerance,
-                           solver: SolverOptions, options: ObstacleOptions, rng,
-                           budget: Budget, scene, reference: Reference,
-                           known_free=0.0) -> StageOutcome:
+def correct_with_obstacles(trajectory: Trajectory, work: Work, options: ObstacleOptions,
+                           scene, reference: Reference, known_free=0.0) -> StageOutcome:
     """Algorithm 2, repeated while a round cuts the distance to the goal by ``progress``;
     a run that fails starts again from the plan (``restarts``).  The best collision-free
     plan, unverified; the caller checks that the start is free.  The first ``known_free``
     s of ``trajectory`` are known collision free (not checked again)."""
+    residual, solver, budget = work.residual, work.solver, work.budget
     start = Plan.of(trajectory)
     best, best_dist, rounds, message = None, np.inf, 0, ""
     plan, restarts = start, 0
     while rounds < solver.max_passes and not budget.exhausted():
-        run = _algorithm2(plan, residual, tolerance, solver, options, rng, budget, scene,
-                          reference, trajectory, known_free if plan is start else 0.0)
+        run = _algorithm2(plan, work, options, scene, reference, trajectory,
+                          known_free if plan is start else 0.0)
         result, message = run.plan, run.failure
         if result is None:
             if best is not None or restarts >= options.restarts:
@@ -126,7 +125,7 @@ def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, toler
         improved = dist < best_dist * (1.0 - solver.progress)
         if dist < best_dist:
             best, best_dist = result, dist
-        if residual.within(r, tolerance):
+        if residual.within(r, work.tolerance):
             return StageOutcome(best, rounds, Status.REACHED, "reached the goal")
         if not improved:
             break
@@ -138,8 +137,8 @@ def correct_with_obstacles(trajectory: Trajectory, residual: GoalResidual, toler
                         message or f"rounds stopped cutting the distance (at {best_dist:.3g})")
 
 
-def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, rng, budget,
-                scene, reference: Reference, source: Trajectory, free=0.0):
+def _algorithm2(plan: Plan, work: Work, options: ObstacleOptions, scene, reference: Reference,
+                source: Trajectory, free=0.0):
     """One run of Algorithm 2 from ``plan``'s start: a collision-free plan, or why not.
 
     What is known is not checked again: ``free`` s of the plan from its start are collision
@@ -147,7 +146,7 @@ def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, 
     a correction that collides has that correction's first collision (``known``)."""
     stack, known = [], None
     for _ in range(MAX_STEPS):
-        if budget.exhausted():
+        if work.budget.exhausted():
             return Run(None, "work or time budget exhausted")
         hit = known if known is not None else \
             scene.first_collision(plan.trajectory, free_until=free)
@@ -164,15 +163,16 @@ def _algorithm2(plan: Plan, residual: GoalResidual, tolerance, solver, options, 
             if not targets:
                 return Run(None, "no free intermediate goal between the path and the original")
         if tail is None:
-            targets = [residual.target]
+            targets = [work.residual.target]
         fixed = None
         for target in targets:  # the paper's goal first; others only when its end collides
             final = tail is None
             # towards an intermediate goal the position counts, and cheap solvers suffice:
             # the point is to pull the path off the obstacle
-            towards = residual if final else residual.towards(target, orientation=False)
-            fixed = correct_free(head, towards, tolerance, solver, rng, budget, source,
-                                 segment=solver.max_segment, thorough=final).plan
+            towards = work if final else \
+                work.towards(work.residual.towards(target, orientation=False))
+            fixed = correct_free(head, towards, source, segment=work.solver.max_segment,
+                                 thorough=final).plan
             fixed_hit = scene.first_collision(
                 fixed.trajectory, free_until=head.trajectory.shared_start(fixed.trajectory))
             end = fixed.trajectory

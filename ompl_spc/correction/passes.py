@@ -21,22 +21,21 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.trajectory import StretchModel, Trajectory
-from .budget import Budget
-from .options import SolverOptions
 from .plan import Plan
-from .residual import GoalResidual, distance
+from .residual import distance
 from .result import StageOutcome, Status
 from .selection import MIN_SCORE, candidate_columns, rank_selections, segment_length
 from .solvers import Solution, solve_cg, solve_continued, solve_newton
+from .work import Work
 
 
-def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOptions, rng,
-               budget: Budget, thorough=True) -> StageOutcome:
+def run_passes(plan: Plan, work: Work, thorough=True) -> StageOutcome:
     """Algorithm 1 passes on ``plan``'s pieces as they are; the best plan reached.
 
     ``thorough`` adds scipy's least squares as the last resort; intermediate goals, which
     need not be reached exactly (Algorithm 2), go without it.
     """
+    residual, tolerance, options, budget = work.residual, work.tolerance, work.solver, work.budget
     dim = residual.dim
     solver = solve_newton if options.method == "newton" else solve_cg
     stop = 1e-3 * tolerance
@@ -66,7 +65,8 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
         enough = dist * (1.0 - options.progress)
         best, chosen = None, None
         columns = candidate_columns(current, residual)
-        selections, scores = rank_selections(columns, candidates, dim, options.selections, rng)
+        selections, scores = rank_selections(columns, candidates, dim, options.selections,
+                                             work.rng)
         for selection in selections[scores > MIN_SCORE][:options.retries]:
             found = solver(StretchModel(current, selection), residual, low[selection],
                            high[selection], stop, budget=budget)
@@ -77,7 +77,7 @@ def run_passes(plan: Plan, residual: GoalResidual, tolerance, options: SolverOpt
         if (options.fallback and (best is None or best.distance > enough)
                 and not budget.exhausted()):
             found = solve_continued(StretchModel(current, candidates), residual,
-                                    low[candidates], high[candidates], stop, rng,
+                                    low[candidates], high[candidates], stop, work.rng,
                                     last_resort=thorough and options.last_resort,
                                     budget=budget)
             if best is None or found.distance < best.distance:
@@ -102,12 +102,12 @@ def _apply(plan: Plan, selection, solution: Solution) -> Plan:
     return plan.stretched(selection[moved], solution.factors[moved])
 
 
-def correct_free(plan: Plan, residual: GoalResidual, tolerance, options: SolverOptions, rng,
-                 budget: Budget, source: Trajectory, segment=None, thorough=True) -> StageOutcome:
+def correct_free(plan: Plan, work: Work, source: Trajectory, segment=None,
+                 thorough=True) -> StageOutcome:
     """Algorithm 1 on a plan: candidates cut from its pieces (at most ``segment`` s long; by
     default adapted to the path's length), the output's parts of one ``source`` piece with
     one stretch joined again."""
-    length = segment_length(plan.trajectory, options.max_segment) if segment is None else segment
-    outcome = run_passes(plan.refined(length), residual, tolerance, options, rng, budget,
-                         thorough)
+    length = segment_length(plan.trajectory, work.solver.max_segment) if segment is None \
+        else segment
+    outcome = run_passes(plan.refined(length), work, thorough)
     return outcome.with_plan(outcome.plan.merged(source))

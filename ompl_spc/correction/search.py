@@ -12,35 +12,33 @@ from dataclasses import replace
 import numpy as np
 
 from ..core.trajectory import Trajectory
-from .budget import Budget
-from .options import SearchOptions, SolverOptions
+from .options import SearchOptions
 from .passes import correct_free
 from .plan import Plan
-from .residual import GoalResidual
 from .result import StageOutcome, Status
+from .work import Work
 
 SPREADS = (0.2, 0.4, 0.7)  # log-normal spreads of the random re-stretchings, in turn
 
 
-def restretch_search(trajectory: Trajectory, residual: GoalResidual, tolerance,
-                     solver: SolverOptions, options: SearchOptions, rng, budget: Budget,
+def restretch_search(trajectory: Trajectory, work: Work, options: SearchOptions,
                      accept) -> StageOutcome:
     """Free SPC from randomly stretched copies of the input ``trajectory`` until
     ``accept(plan)`` takes an output; at most ``options.trials`` trials, within the budget."""
+    solver, rng, budget = work.solver, work.rng, work.budget
     plan = Plan.of(trajectory)
     low, high = trajectory.stretch_bounds()
     low = np.maximum(low, 1e-3) * (1.0 + 1e-9)
     high = np.maximum(low, np.minimum(high, solver.max_stretch))
     every = trajectory.window_starts()  # every piece but in the general form's windows
-    quick = replace(solver, last_resort=False)
+    quick = work.with_solver(replace(solver, last_resort=False))
     for trial in range(options.trials):
         if budget.exhausted():
             return StageOutcome(plan, trial, Status.BUDGET_EXHAUSTED,
                                 "work or time budget exhausted")
         spread = SPREADS[trial % len(SPREADS)]
         factors = np.clip(np.exp(rng.normal(0.0, spread, trajectory.n_pieces)), low, high)
-        outcome = correct_free(plan.stretched(every, factors[every]), residual, tolerance,
-                               quick, rng, budget, trajectory)
+        outcome = correct_free(plan.stretched(every, factors[every]), quick, trajectory)
         if accept(outcome.plan):
             return StageOutcome(outcome.plan, outcome.passes, Status.REACHED,
                                 f"reached the goal after {trial + 1} re-stretchings")

@@ -461,7 +461,7 @@ def shortcut_candidates(path: Trajectory, cost: float, goal: Goal, objective: Ob
     end = start.compose(connection).compose(tail[np.repeat(np.arange(len(i)), k * n_holds)])
     position, orientation = end.distance(goal.fibre)
     error = position + (ORIENTATION_WEIGHT * orientation if goal.fixes_orientation else 0.0)
-    saved = _savings(path, objective, samples, i, j, via, d_a, d_b, u_a, u_b, holds)
+    saved = _savings(path, objective, samples, i, j, Connections(via, u_a, d_a, u_b, d_b, holds))
     score = saved.reshape(-1) - price * cost / max(_motion(path), 1e-9) * error
     score = np.where(np.repeat(valid.reshape(-1), n_holds) & (saved.reshape(-1) > 0), score,
                      -np.inf)
@@ -487,9 +487,25 @@ def _flows(system, base0, controls, durations):
     return system.pieces(base0, controls, durations, steps)[0]
 
 
-def _savings(path, objective, samples, i, j, via, d_a, d_b, u_a, u_b, holds):
+@dataclass(frozen=True)
+class Connections:
+    """The candidate connections of P pairs of sampled times through K bases with H holds:
+    a transition (``u_a``, ``d_a``) to the base ``via``, ``holds`` s there, and a transition
+    (``u_b``, ``d_b``) on to the base at the pair's second time."""
+
+    via: np.ndarray  # (P, K, m)
+    u_a: np.ndarray  # (P, K, m)
+    d_a: np.ndarray  # (P, K)
+    u_b: np.ndarray  # (P, K, m)
+    d_b: np.ndarray  # (P, K)
+    holds: np.ndarray  # (P, K, H)
+
+
+def _savings(path, objective, samples, i, j, links: Connections):
     """Cost of the part between the sampled times i and j less the connection's, per
     (pair, connection base, hold); durations for an objective of the caller's own."""
+    via, u_a, d_a, u_b, d_b, holds = (links.via, links.u_a, links.d_a, links.u_b, links.d_b,
+                                      links.holds)
     if not objective.additive or objective.name == "duration":
         replaced = (samples.times[j] - samples.times[i])[:, None, None]
         return replaced - (d_a + d_b)[..., None] - holds
