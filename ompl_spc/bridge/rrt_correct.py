@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from ompl import base as ob
@@ -53,6 +54,13 @@ SPATIAL_LIBRARY_PATHS = 64  # the same for a spatial group (SE(3): the needle)
 LIBRARY_STREAM, TREE_STREAM, ANYTIME_STREAM, REACH_STREAM, BACKWARD_STREAM = range(5)
 GENERAL_PATHS = 4  # the general form's library: this many times ``library_paths`` paths
 # (from one start, where section 5's has a grid of them)
+
+
+class Nearest(NamedTuple):
+    """The node nearest the goal, and its goal error."""
+
+    node: int
+    error: float
 
 
 @dataclass(frozen=True)
@@ -323,7 +331,7 @@ class RRTCorrect(ob.Planner):
         towards_target = Goal(target.fibre, None, target.fixes_orientation)
         last = None if self.max_iterations is None else self.iterations + self.max_iterations
         anytime = self._anytime(pdef, target, tolerance)
-        while (not ptc() and (best[1] > tolerance or anytime is not None)
+        while (not ptc() and (best.error > tolerance or anytime is not None)
                and (last is None or self.iterations < last)):
             self.iterations += 1
             if rng.random() < self.goal_bias:
@@ -339,11 +347,11 @@ class RRTCorrect(ob.Planner):
                 continue
             self._add(path, node)
             err = _goal_error(target, path)
-            if err < best[1]:
-                best = (len(self.nodes) - 1, err)
+            if err < best.error:
+                best = Nearest(len(self.nodes) - 1, err)
             if anytime is not None:
                 anytime.step(path if err <= tolerance else None, ptc)
-        index, err = best
+        index, err = best.node, best.error
         exact = err <= tolerance
         if anytime is not None and anytime.best is not None:
             anytime.finish()
@@ -390,10 +398,11 @@ class RRTCorrect(ob.Planner):
     def _add(self, trajectory, parent):
         self.tree.add(trajectory, parent, self.system)
 
-    def _best(self, target):
+    def _best(self, target) -> Nearest:
+        """The node nearest the goal."""
         errs = [_goal_error(target, t) for t in self.nodes]
         i = int(np.argmin(errs))
-        return i, errs[i]
+        return Nearest(i, errs[i])
 
     def _nearest(self, towards: Goal) -> int:
         """The node nearest the sample (``tree.nearest_node``: a car or needle reaches what

@@ -22,6 +22,7 @@ one correction.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from ompl import base as ob
@@ -49,6 +50,13 @@ CONNECT_SHARE = 0.5  # of the goal tolerance left for the error a join carries t
 GOAL_ROOTS = 4  # backward roots sampled in a goal region that is not one state
 ROOT_DRAWS = 100  # draws for those roots before giving up on a free one
 SAMPLER = "bridge"  # the default sampler, measured (README, Benchmarks: narrow passages)
+
+
+class Pair(NamedTuple):
+    """A forward and a backward node that may be connected, and their distance."""
+
+    distance: float
+    nodes: tuple  # (forward node, backward node)
 
 
 @dataclass(frozen=True)
@@ -266,10 +274,10 @@ class RRTCorrectBi(RRTCorrect):
                 tree.failures[node] += 1
                 return None
             nearest = self._add_backward(path, node)
-        if nearest is None or nearest[0] > self.connect_distance:
+        if nearest is None or nearest.distance > self.connect_distance:
             return None
-        self._pairs.pop(nearest[1], None)
-        return nearest[1]
+        self._pairs.pop(nearest.nodes, None)
+        return nearest.nodes
 
     def _within_step(self, towards: Goal, position, rng) -> Goal:
         """A position sample moved to within ``step`` m of a node's ``position`` (on the
@@ -337,7 +345,7 @@ class RRTCorrectBi(RRTCorrect):
         """Candidate pairs of a new node (``forward`` or ``backward`` index, the other None):
         of its 3 ``connect_candidates`` nearest nodes in the other tree, the
         ``connect_candidates`` nearest whose straight line no obstacle blocks.  Returns the
-        nearest (distance, pair), None when there is none."""
+        nearest ``Pair``, None when there is none."""
         tree = self._backward
         if not len(tree) or not self.nodes:
             return None
@@ -362,7 +370,7 @@ class RRTCorrectBi(RRTCorrect):
                 if self._in_sight(position, other_positions[i])][:self.connect_candidates]
         for i in near:
             self._pairs[others[i]] = float(distance[i])
-        return (float(distance[near[0]]), others[near[0]]) if near else None
+        return Pair(float(distance[near[0]]), others[near[0]]) if near else None
 
     def _in_sight(self, a, b) -> bool:
         """True when no obstacle touches the straight line between positions ``a`` and
