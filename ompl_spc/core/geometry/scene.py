@@ -225,25 +225,23 @@ class Scene:
         (to 1e-4 s), down to 1e-6 s between valid states.  A contact can only be missed if
         it penetrates less than about V 1e-6 s plus FCL's distance error (~1e-5 m).
         """
-        if free_until <= 0.0 or trajectory.n_pieces == 0:
-            return self._check(trajectory, resolution, earliest=True)
         first = int(np.searchsorted(trajectory.knot_times, free_until, side="right")) - 1
-        first = min(max(first, 0), trajectory.n_pieces - 1)
-        hit = self._check(trajectory.slice(first, trajectory.n_pieces), resolution,
-                          earliest=True)
-        return None if hit is None else float(trajectory.knot_times[first] + hit)
+        return self._check(trajectory, resolution, earliest=True,
+                           first=min(max(first, 0), max(trajectory.n_pieces - 1, 0)))
 
     def trajectory_valid(self, trajectory) -> bool:
         """True when ``first_collision`` would find none (stops at the first invalid
         sample instead of locating the contact)."""
         return self._check(trajectory, None, earliest=False) is None
 
-    def _check(self, trajectory, resolution, earliest):
+    def _check(self, trajectory, resolution, earliest, first=0):
+        """The search of ``first_collision`` from the knot before piece ``first`` on."""
         if trajectory.n_pieces == 0:
             return None if self.valid(trajectory.start_fibre, trajectory.start_base) else 0.0
         speed = self._speeds(trajectory)
-        step = resolution if resolution is not None else self._advance / max(speed.max(), 1e-9)
-        samples = trajectory.sample(step)
+        step = resolution if resolution is not None else \
+            self._advance / max(speed[first:].max(), 1e-9)
+        samples = trajectory.sample(step, from_piece=first)
         times, fibre, base = samples.times, samples.fibre, samples.base
         speed = speed[samples.piece[1:]]
         margin = self._margins(fibre, base, exact=False)
@@ -253,7 +251,7 @@ class Scene:
         need[1:] |= open_
         margin[need] = self._margins(fibre[need], base[need], exact=True)
         if margin[0] <= 0:
-            return 0.0
+            return float(times[0])
         invalid = margin <= 0
         if not np.any(invalid):
             hit = np.inf
