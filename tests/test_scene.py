@@ -382,7 +382,8 @@ def test_first_collision_matches_dense_exact_sampling(system, robot, runs):
 
 def test_first_collision_after_a_known_free_start():
     """With the start known free up to a time before the first contact, the search from the
-    piece running then finds the same contact; a stretch keeps free what it leaves alone."""
+    piece running then finds the very same contact (the same samples, fewer of them
+    checked); a stretch keeps free what it leaves alone."""
     rng = np.random.default_rng(7)
     compared = 0
     for _ in range(60):
@@ -398,7 +399,7 @@ def test_first_collision_after_a_known_free_start():
         after = scene.first_collision(trajectory, free_until=known)
         assert (after is None) == (whole is None)
         if whole is not None:
-            assert after == pytest.approx(whole, abs=2e-4)
+            assert after == whole
             compared += 1
         last = trajectory.n_pieces - 1
         stretched = trajectory.stretched([last], [1.2])

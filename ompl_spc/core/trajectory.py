@@ -23,7 +23,7 @@ BASE_SAMPLE = 0.02  # s between the states where a general system's base limits 
 @dataclass(frozen=True)
 class Samples:
     """States along a trajectory: ``times`` (N,), ``fibre`` (batch of N), ``base`` (N, m)
-    and the ``piece`` each sample ends (the first sample's: the piece after it)."""
+    and the ``piece`` each sample ends (the start state's is 0)."""
 
     times: np.ndarray
     fibre: object
@@ -300,59 +300,47 @@ class Trajectory:
                        start_base=self.start_base if base is None else np.asarray(base, float))
 
     # --- dense states ------------------------------------------------------------------
-    def sample(self, max_step: float, from_piece: int = 0) -> Samples:
-        """States every ``max_step`` of time at most (piece boundaries included), from the
-        knot before piece ``from_piece`` on (the start state by default).
+    def sample(self, max_step: float) -> Samples:
+        """States every ``max_step`` of time at most (piece boundaries included).
 
         Each piece is cut into equal parts no longer than ``max_step``, all parts are
         integrated at once (each with its share of the piece's sub-steps) and chained by
         prefix products, so the cost grows with the number of samples, not with samples
-        times sub-steps.  Times and pieces are the whole trajectory's.
+        times sub-steps.  The first sample is the start state.
         """
-        if from_piece == 0:
-            first_fibre, first_base, t0 = self.start_fibre, self.start_base, 0.0
-        else:
-            first_fibre, first_base = self.knots[from_piece], self.base_knots[from_piece]
-            t0 = float(self.knot_times[from_piece])
-        durations = self.durations[from_piece:]
-        counts = np.maximum(1, np.ceil(durations / max_step - 1e-9)).astype(np.int64)
-        local = np.repeat(np.arange(len(durations)), counts)
-        if local.size == 0:
-            return Samples(np.full(1, t0), self.group.stack([first_fibre]), first_base[None],
-                           np.full(1, from_piece, np.int64))
-        piece = local + from_piece
-        index = np.arange(local.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
-        part = (durations / counts)[local]
+        counts = np.maximum(1, np.ceil(self.durations / max_step - 1e-9)).astype(np.int64)
+        piece = np.repeat(np.arange(self.n_pieces), counts)
+        if piece.size == 0:
+            return Samples(np.zeros(1), self.group.stack([self.start_fibre]),
+                           self.start_base[None], np.zeros(1, np.int64))
+        index = np.arange(piece.shape[0]) - np.repeat(np.cumsum(counts) - counts, counts)
+        part = (self.durations / counts)[piece]
         controls = self.controls[piece]
-        substeps = np.maximum(1, np.ceil(self.substeps[from_piece:] / counts)
-                              .astype(np.int64))[local]
-        knots = self.base_knots[from_piece:-1]
+        substeps = np.maximum(1, np.ceil(self.substeps / counts).astype(np.int64))[piece]
         if self.system.general:
-            base0, ends = self._part_bases(knots, self.controls[from_piece:], counts, part,
-                                           substeps)
+            base0, ends = self._part_bases(counts, part, substeps)
         else:
-            base0 = knots[local] + controls * (index * part)[:, None]
+            base0 = self.base_knots[:-1][piece] + controls * (index * part)[:, None]
             ends = base0 + controls * part[:, None]
         parts = self.system.pieces(base0, controls, part, substeps)[0]
-        fibre = first_fibre.compose(self.group.cumulative(parts))
-        times = t0 + np.concatenate([[0.0], np.cumsum(part)])
-        base = np.concatenate([first_base[None], ends])
-        return Samples(times, self.group.stack([first_fibre, fibre]), base,
-                       np.concatenate([[from_piece], piece]))
+        fibre = self.start_fibre.compose(self.group.cumulative(parts))
+        times = np.concatenate([[0.0], np.cumsum(part)])
+        base = np.concatenate([self.start_base[None], ends])
+        return Samples(times, self.group.stack([self.start_fibre, fibre]), base,
+                       np.concatenate([[0], piece]))
 
-    def _part_bases(self, knots, controls, counts, part, substeps):
+    def _part_bases(self, counts, part, substeps):
         """Bases at the start and end of every part of ``sample`` (general form: the parts
-        of all pieces, from the base ``knots`` they start at, integrated side by side, part
-        after part)."""
+        of all pieces integrated side by side, part after part)."""
         first = np.cumsum(counts) - counts
         base0 = np.empty((part.shape[0], self.system.m))
         ends = np.empty_like(base0)
-        z = knots.copy()
+        z = self.base_knots[:-1].copy()
         for j in range(int(counts.max(initial=0))):
             pieces = np.nonzero(counts > j)[0]
             rows = first[pieces] + j
             base0[rows] = z[pieces]
-            z[pieces] = self.system.end_base(z[pieces], controls[pieces], part[rows],
+            z[pieces] = self.system.end_base(z[pieces], self.controls[pieces], part[rows],
                                              substeps[rows])
             ends[rows] = z[pieces]
         return base0, ends

@@ -141,16 +141,13 @@ def _algorithm2(plan: Plan, work: Work, options: ObstacleOptions, scene, referen
                 source: Trajectory, free=0.0):
     """One run of Algorithm 2 from ``plan``'s start: a collision-free plan, or why not.
 
-    What is known is not checked again: ``free`` s of the plan from its start are collision
-    free, the unchanged start of a correction of a free head too, and a plan continued from
-    a correction that collides has that correction's first collision (``known``)."""
-    stack, known = [], None
+    What is known free is not searched again: ``free`` s of the plan from its start, and
+    the unchanged start of a correction of a free head."""
+    stack = []
     for _ in range(MAX_STEPS):
         if work.budget.exhausted():
             return Run(None, "work or time budget exhausted")
-        hit = known if known is not None else \
-            scene.first_collision(plan.trajectory, free_until=free)
-        known = None
+        hit = scene.first_collision(plan.trajectory, free_until=free)
         if hit is None:
             head, tail = plan, None
         else:
@@ -164,7 +161,7 @@ def _algorithm2(plan: Plan, work: Work, options: ObstacleOptions, scene, referen
                 return Run(None, "no free intermediate goal between the path and the original")
         if tail is None:
             targets = [work.residual.target]
-        fixed = None
+        fixed, unchanged = None, 0.0
         for target in targets:  # the paper's goal first; others only when its end collides
             final = tail is None
             # towards an intermediate goal the position counts, and cheap solvers suffice:
@@ -173,8 +170,8 @@ def _algorithm2(plan: Plan, work: Work, options: ObstacleOptions, scene, referen
                 work.towards(work.residual.towards(target, orientation=False))
             fixed = correct_free(head, towards, source, segment=work.solver.max_segment,
                                  thorough=final).plan
-            fixed_hit = scene.first_collision(
-                fixed.trajectory, free_until=head.trajectory.shared_start(fixed.trajectory))
+            unchanged = head.trajectory.shared_start(fixed.trajectory)
+            fixed_hit = scene.first_collision(fixed.trajectory, free_until=unchanged)
             end = fixed.trajectory
             if fixed_hit is None or bool(np.all(scene.valid(end.final_fibre, end.final_base))):
                 break
@@ -184,11 +181,10 @@ def _algorithm2(plan: Plan, work: Work, options: ObstacleOptions, scene, referen
                 break
             plan, free = tail.starting_at(fixed.trajectory.final_fibre), 0.0
         elif bool(np.all(scene.valid(fixed.trajectory.final_fibre, fixed.trajectory.final_base))):
-            plan, known = fixed.then(tail), fixed_hit  # a new collision: correct again
+            plan, free = fixed.then(tail), unchanged  # a new collision: correct again
         elif stack:
             popped = stack.pop()  # extend backwards and retry
-            plan = popped.then(fixed).then(tail)
-            known = popped.trajectory.duration + fixed_hit
+            plan, free = popped.then(fixed).then(tail), popped.trajectory.duration
         else:
             return Run(None, "too close to an obstacle to correct (its end collides)")
     else:

@@ -235,15 +235,17 @@ class Scene:
         return self._check(trajectory, None, earliest=False) is None
 
     def _check(self, trajectory, resolution, earliest, first=0):
-        """The search of ``first_collision`` from the knot before piece ``first`` on."""
+        """The search of ``first_collision`` on the samples from the knot before piece
+        ``first`` on (the samples of the whole path, so that the answer is the whole
+        search's when the pieces before are free)."""
         if trajectory.n_pieces == 0:
             return None if self.valid(trajectory.start_fibre, trajectory.start_base) else 0.0
         speed = self._speeds(trajectory)
-        step = resolution if resolution is not None else \
-            self._advance / max(speed[first:].max(), 1e-9)
-        samples = trajectory.sample(step, from_piece=first)
-        times, fibre, base = samples.times, samples.fibre, samples.base
-        speed = speed[samples.piece[1:]]
+        step = resolution if resolution is not None else self._advance / max(speed.max(), 1e-9)
+        samples = trajectory.sample(step)
+        start = int(np.searchsorted(samples.piece[1:], first))  # the sample at that knot
+        times, fibre, base = samples.times[start:], samples.fibre[start:], samples.base[start:]
+        speed = speed[samples.piece[start + 1:]]
         margin = self._margins(fibre, base, exact=False)
         open_ = ~_certified(margin[:-1], margin[1:], speed * np.diff(times))
         need = np.zeros(len(times), dtype=bool)
