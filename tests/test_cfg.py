@@ -143,10 +143,11 @@ def test_benchmark_a_cfg_takes_its_settings_and_skips_unknown_planners(folder, t
 
 @pytest.mark.slow
 def test_plan_a_cfg_dynamic_car_finds_an_exact_path(tmp_path):
-    """The easy world: one wall beside a 4 m drive from rest to rest; a bound on the tree's
-    iterations, not on seconds."""
+    """The easy world: one wall beside a 4 m drive from rest to rest, the default planner
+    (two trees: most of their iterations grow the backward tree, at no correction); a
+    bound on the tree's iterations, not on seconds."""
     code, out, err = run("plan", MESHES / "easy_dynamic_car.cfg", "--seed", "0",
-                         "--iterations", "40", "--time", "600", "-q")
+                         "--iterations", "400", "--time", "600", "-q")
     assert code == 0, err
     result = json.loads(out)
     assert result["exact"] and result["collision_free"] and result["goal_error"] <= 0.01
