@@ -293,7 +293,7 @@ class Trajectory:
         same = (np.all(self.controls[:n] == other.controls[:n], axis=1)
                 & (self.durations[:n] == other.durations[:n])
                 & (self.substeps[:n] == other.substeps[:n]))
-        return float(self.knot_times[int(np.argmin(same)) if not same.all() else n])
+        return float(self.knot_times[n if same.all() else int(np.argmin(same))])
 
     def with_start(self, fibre, base=None) -> Trajectory:
         return replace(self, start_fibre=fibre,

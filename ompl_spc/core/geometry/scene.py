@@ -225,9 +225,8 @@ class Scene:
         (to 1e-4 s), down to 1e-6 s between valid states.  A contact can only be missed if
         it penetrates less than about V 1e-6 s plus FCL's distance error (~1e-5 m).
         """
-        first = int(np.searchsorted(trajectory.knot_times, free_until, side="right")) - 1
         return self._check(trajectory, resolution, earliest=True,
-                           first=min(max(first, 0), max(trajectory.n_pieces - 1, 0)))
+                           first=int(trajectory.locate(free_until)[0]))
 
     def trajectory_valid(self, trajectory) -> bool:
         """True when ``first_collision`` would find none (stops at the first invalid
